@@ -1,0 +1,233 @@
+"""One analysis of the study's model: build once, then static and crossing envelopes.
+
+This is the boundary between the physics and the campaign layer: plain parameters in,
+:class:`~campaign.envelopes.Envelopes` out, no I/O. A job's result depends only on its
+parameters and its random generator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from campaign.envelopes import Envelopes
+from campaign.physics.beam import build_beam
+from campaign.physics.interaction import (
+    BridgeSystem,
+    Response,
+    build_system,
+    kinematics,
+    solve_modal,
+    solve_uncoupled,
+    static_response,
+)
+from campaign.physics.newmark import Newmark
+from campaign.physics.params import BeamParams, PlateParams, RoadParams, SolverParams, TruckParams
+from campaign.physics.planes import plane_angles, plane_envelopes
+from campaign.physics.plate import build_plate
+from campaign.physics.road import iso8608_profile
+from campaign.physics.vehicle_model import Vehicle
+from campaign.physics.vehicles import articulated_truck
+
+SOLVERS = ("modal", "uncoupled")
+CONTACT_LOSS = ("record", "error")
+ROAD_MARGIN = 2.0  # m of road generated beyond the wheels' extreme positions
+
+
+class ContactLossError(RuntimeError):
+    """A tyre force turned negative and the solver settings make that an error."""
+
+
+@dataclass(frozen=True, eq=False)
+class CrossingInfo:
+    """What happened during one crossing besides the envelopes.
+
+    Attributes
+    ----------
+    contact_loss : bool
+        Some tyre force turned negative (the wheel would leave the road).
+    min_tyre_force : float
+        Smallest tyre force over the crossing, approach included (N).
+    max_iterations_used : int
+        Largest number of interaction iterations in a step (1 for 'modal').
+    converged : bool
+        Every step met the tolerance ('uncoupled'); True for 'modal'.
+    n_steps : int
+        Time steps integrated (approach included).
+    """
+
+    contact_loss: bool
+    min_tyre_force: float
+    max_iterations_used: int
+    converged: bool
+    n_steps: int
+
+
+@dataclass(frozen=True, eq=False)
+class Model:
+    """Everything that does not depend on path, speed or road.
+
+    Attributes
+    ----------
+    bridge_params : PlateParams or BeamParams
+    truck_params : TruckParams
+    solver : SolverParams
+    system : BridgeSystem
+    vehicle : Vehicle
+    scheme : Newmark
+    theta_deg : ndarray
+        Plane orientations swept (degrees); empty for a beam.
+    """
+
+    bridge_params: PlateParams | BeamParams
+    truck_params: TruckParams
+    solver: SolverParams
+    system: BridgeSystem
+    vehicle: Vehicle
+    scheme: Newmark
+    theta_deg: np.ndarray
+
+    @property
+    def is_plate(self) -> bool:
+        """The bridge is a plate (planes are swept)."""
+        return isinstance(self.bridge_params, PlateParams)
+
+    def y_centre(self, path_offset: float) -> float:
+        """y of the vehicle centreline (m) for a path offset from the bridge centreline (m).
+
+        y is measured from the edge the truck is nearer to: y = width / 2 - offset.
+        """
+        return self.system.bridge.width / 2.0 - path_offset if self.is_plate else 0.0
+
+
+def build_model(
+    bridge: PlateParams | BeamParams, truck: TruckParams, solver: SolverParams
+) -> Model:
+    """Assemble everything that does not depend on path, speed or road (expensive, once).
+
+    Parameters
+    ----------
+    bridge : PlateParams or BeamParams
+    truck : TruckParams
+    solver : SolverParams
+    """
+    if solver.method not in SOLVERS:
+        raise ValueError(f"solver.method must be one of {SOLVERS}, not {solver.method!r}")
+    if solver.contact_loss not in CONTACT_LOSS:
+        raise ValueError(f"solver.contact_loss must be one of {CONTACT_LOSS}")
+    is_plate = isinstance(bridge, PlateParams)
+    model = build_plate(bridge) if is_plate else build_beam(bridge)
+    system = build_system(model, bridge.damping_ratio, solver.modal_cutoff_hz)
+    thetas = plane_angles(solver.theta_step_deg) if is_plate else np.zeros(0)
+    return Model(
+        bridge_params=bridge,
+        truck_params=truck,
+        solver=solver,
+        system=system,
+        vehicle=articulated_truck(truck),
+        scheme=Newmark(solver.dt),
+        theta_deg=thetas,
+    )
+
+
+def envelopes_from_outputs(model: Model, outputs: np.ndarray) -> Envelopes:
+    """Per-node envelopes (kN m/m) from moment histories (n_t, n_out) in N m/m."""
+    br = model.system.bridge
+    n_nodes = br.node_x.size
+    comps = {
+        name: outputs[:, k * n_nodes : (k + 1) * n_nodes] / 1e3
+        for k, name in enumerate(br.components)
+    }
+    extremes = {name: (m.max(axis=0), m.min(axis=0)) for name, m in comps.items()}
+    if model.is_plate and model.theta_deg.size:
+        mn_max, mn_min, mnt_max, mnt_min = plane_envelopes(
+            comps["mx"], comps["my"], comps["mxy"], model.theta_deg
+        )
+    else:
+        mn_max = mn_min = mnt_max = mnt_min = np.zeros((0, n_nodes))
+    return Envelopes(
+        node_x=br.node_x,
+        node_y=br.node_y,
+        extremes=extremes,
+        theta_deg=model.theta_deg,
+        mn_max=np.asarray(mn_max, dtype=float),
+        mn_min=np.asarray(mn_min, dtype=float),
+        mnt_max=np.asarray(mnt_max, dtype=float),
+        mnt_min=np.asarray(mnt_min, dtype=float),
+    )
+
+
+def static_positions(model: Model) -> np.ndarray:
+    """Front-axle positions of the static analysis (m): on the bridge until the last axle leaves."""
+    end = model.system.bridge.length + model.vehicle.length
+    n = int(np.ceil(end / model.solver.static_step)) + 1
+    return np.linspace(0.0, end, n)
+
+
+def static_envelopes(model: Model, path_offset: float) -> Envelopes:
+    """Static ('static' in the study) envelopes for the truck on a path (m from centreline)."""
+    out = static_response(
+        model.system, model.vehicle, model.y_centre(path_offset), static_positions(model)
+    )
+    return envelopes_from_outputs(model, out)
+
+
+def road_for(model: Model, road: RoadParams, rng: np.random.Generator):
+    """The random road under both wheel tracks for a crossing, from ``rng`` only."""
+    x_start = -(road.approach + model.vehicle.length) - ROAD_MARGIN
+    x_end = model.system.bridge.length + model.vehicle.length + ROAD_MARGIN
+    return iso8608_profile(rng, road, x_start, x_end, n_tracks=2)
+
+
+def crossing_response(
+    model: Model, path_offset: float, speed: float, road: RoadParams, rng: np.random.Generator
+) -> tuple[Response, int]:
+    """Integrate one crossing; returns the response and the number of steps."""
+    profile = road_for(model, road, rng)
+    kin = kinematics(
+        model.vehicle,
+        model.system.bridge.length,
+        model.y_centre(path_offset),
+        speed,
+        model.solver.dt,
+        road.approach,
+        profile,
+    )
+    if model.solver.method == "modal":
+        resp = solve_modal(model.system, model.vehicle, kin, model.scheme)
+    else:
+        resp = solve_uncoupled(
+            model.system,
+            model.vehicle,
+            kin,
+            model.scheme,
+            model.solver.tolerance,
+            model.solver.max_iterations,
+        )
+    return resp, kin.t.size
+
+
+def crossing_envelopes(
+    model: Model, path_offset: float, speed: float, road: RoadParams, rng: np.random.Generator
+) -> tuple[Envelopes, CrossingInfo]:
+    """Total (static + dynamic) envelopes of one crossing at ``speed`` (m/s) on a random road.
+
+    Raises
+    ------
+    ContactLossError
+        If a tyre force turns negative and ``solver.contact_loss == 'error'``.
+    """
+    resp, n_steps = crossing_response(model, path_offset, speed, road, rng)
+    info = CrossingInfo(
+        contact_loss=resp.contact_loss,
+        min_tyre_force=resp.min_tyre_force,
+        max_iterations_used=int(resp.iterations.max(initial=1)),
+        converged=resp.converged,
+        n_steps=n_steps,
+    )
+    if info.contact_loss and model.solver.contact_loss == "error":
+        raise ContactLossError(
+            f"wheel contact lost: minimum tyre force {info.min_tyre_force:.0f} N < 0"
+        )
+    return envelopes_from_outputs(model, resp.outputs), info

@@ -1,0 +1,1 @@
+"""Physics of vehicle-bridge interaction: plain functions of arrays and parameters, no I/O."""

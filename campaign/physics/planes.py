@@ -1,0 +1,283 @@
+"""Bending and twisting moments on every plane orientation, and Wood-Armer design moments.
+
+Conventions (SI): moments per unit breadth in N m/m (any consistent unit works: every function
+here is linear or positively homogeneous in the moments), sagging positive. ``theta`` (degrees)
+is the angle between the normal ``n`` of a plane and the x axis, as in the study's Section 4.
+
+The study's equations (10) and (11) are used verbatim::
+
+    m_n  = m_x cos^2 t + m_y sin^2 t - 2 m_xy sin t cos t                      (10)
+    m_nt = (m_x - m_y) sin t cos t + m_xy (cos^2 t - sin^2 t)                   (11)
+
+or, in double-angle form with p = (m_x + m_y)/2, q = (m_x - m_y)/2, r = m_xy::
+
+    m_n  = p + q cos 2t - r sin 2t,        m_nt = q sin 2t + r cos 2t.
+
+Both have period 180 degrees in ``t`` (and ``m_nt(t + 90) = -m_nt(t)``), so 0..179 degrees
+covers every plane of the study's 0..360 sweep.
+
+A note on the sign of ``m_xy``: with the project's ``m_xy = -2 D_xy w_xy`` (the tensor component
+m_12 for w downwards), the tensorial normal moment on the plane of normal (cos a, sin a) is
+``m_x cos^2 a + m_y sin^2 a + 2 m_xy sin a cos a``. Equation (10) is therefore that moment at
+``a = -theta``: the study's theta is measured from x towards -y. The set of planes swept is the
+same, so the extremes over all theta, the principal moments and the Wood-Armer moments (which only
+use |m_xy|) do not depend on this; only the angle at which an extreme is reported does, and with
+this pairing the study's labels hold (a node with m_xy > 0 hogs on the 45 degree plane).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, DTypeLike
+
+WOOD_ARMER_KEYS = ("mx_bottom", "my_bottom", "mx_top", "my_top")
+
+
+def plane_angles(step_deg: int = 1) -> np.ndarray:
+    """Plane orientations 0, step, ..., < 180 degrees: one period of m_n and m_nt.
+
+    Parameters
+    ----------
+    step_deg : int
+        Step (degrees); must divide 180 for the grid to be periodic.
+    """
+    if step_deg <= 0 or 180 % step_deg:
+        raise ValueError(f"step_deg must be a positive divisor of 180, got {step_deg}")
+    return np.arange(0, 180, step_deg, dtype=float)
+
+
+def plane_moments(
+    mx: ArrayLike, my: ArrayLike, mxy: ArrayLike, theta_deg: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bending m_n and twisting m_nt moments on planes of normal at ``theta_deg`` to x.
+
+    The study's equations (10) and (11).
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like, broadcastable to a common shape S
+        Moments on the x and y planes and the twisting moment (N m/m).
+    theta_deg : array_like (n_theta,)
+        Angles between the plane normal and the x axis (degrees).
+
+    Returns
+    -------
+    mn, mnt : ndarray (n_theta, *S)
+        Bending and twisting moments per unit breadth on each plane (N m/m).
+    """
+    mx, my, mxy = np.broadcast_arrays(*(np.asarray(m, dtype=float) for m in (mx, my, mxy)))
+    t = np.radians(np.atleast_1d(np.asarray(theta_deg, dtype=float)))
+    t = t.reshape(t.shape + (1,) * mx.ndim)
+    c, s = np.cos(t), np.sin(t)
+    mn = mx * c**2 + my * s**2 - 2.0 * mxy * s * c
+    mnt = (mx - my) * s * c + mxy * (c**2 - s**2)
+    return mn, mnt
+
+
+def _plane_basis(theta_deg: np.ndarray, dtype: DTypeLike) -> np.ndarray:
+    """(2 n_theta, 3) rows mapping (p, q, r) to m_n (first n_theta rows) and m_nt (the rest)."""
+    t2 = 2.0 * np.radians(theta_deg)
+    c2, s2 = np.cos(t2), np.sin(t2)
+    one, zero = np.ones_like(t2), np.zeros_like(t2)
+    mn_rows = np.stack([one, c2, -s2], axis=1)
+    mnt_rows = np.stack([zero, s2, c2], axis=1)
+    return np.concatenate([mn_rows, mnt_rows]).astype(dtype)
+
+
+def _pqr_by_node(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray, dtype: DTypeLike) -> np.ndarray:
+    """(n_nodes, 3, n_t) stack of p = (mx+my)/2, q = (mx-my)/2, r = mxy, formed in float64."""
+    pqr = np.stack([0.5 * (mx + my), 0.5 * (mx - my), mxy], axis=0)
+    return np.ascontiguousarray(pqr.transpose(2, 0, 1), dtype=dtype)
+
+
+def _check_histories(*arrays: ArrayLike) -> tuple[np.ndarray, ...]:
+    """Validate equal-shaped (n_t, n_nodes) float arrays with n_t >= 1."""
+    out = tuple(np.asarray(a, dtype=float) for a in arrays)
+    shape = out[0].shape
+    if len(shape) != 2 or shape[0] < 1 or any(a.shape != shape for a in out):
+        raise ValueError(
+            f"expected equal (n_t >= 1, n_nodes) histories, got {[a.shape for a in out]}"
+        )
+    return out
+
+
+def plane_envelopes(
+    mx: ArrayLike,
+    my: ArrayLike,
+    mxy: ArrayLike,
+    theta_deg: ArrayLike,
+    chunk: int = 8,
+    dtype: DTypeLike = np.float32,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Max and min over time of m_n and m_nt on every plane at every node.
+
+    For each node the (p, q, r) histories (3, n_t) are mapped to all planes by one product with
+    a fixed (2 n_theta, 3) basis of the double-angle form, batched over ``chunk`` nodes at a time
+    (peak scratch memory ``chunk * 2 n_theta * n_t`` values), then reduced over time.
+
+    Accuracy of ``dtype=np.float32`` (the default, about twice as fast as float64): each plane
+    moment is formed from three rounded products and two additions, so its error is at most
+    about ``5 * 2**-24 * (|p| + |q| + |r|)``, i.e. below 1e-6 of the moment magnitude (under
+    0.1 N m/m for moments of 1e5 N m/m). Taking a max or min over time adds no further error.
+    ``dtype=np.float64`` agrees with a direct evaluation of equations (10)-(11) to round-off.
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like (n_t, n_nodes)
+        Moment histories (N m/m): one row per time step (or truck position), one column per node.
+    theta_deg : array_like (n_theta,)
+        Plane orientations (degrees), e.g. :func:`plane_angles`.
+    chunk : int
+        Nodes processed per batch.
+    dtype : numpy dtype
+        Precision of the sweep (float32 or float64); results are returned as float64.
+
+    Returns
+    -------
+    mn_max, mn_min, mnt_max, mnt_min : ndarray (n_theta, n_nodes)
+        Envelopes over time of the bending and twisting moments on each plane (N m/m).
+    """
+    mx, my, mxy = _check_histories(mx, my, mxy)
+    theta = np.atleast_1d(np.asarray(theta_deg, dtype=float))
+    if chunk < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk}")
+    basis = _plane_basis(theta, dtype)
+    pqr = _pqr_by_node(mx, my, mxy, dtype)
+    n_nodes, n_rows = pqr.shape[0], basis.shape[0]
+    hi = np.empty((n_nodes, n_rows), dtype=dtype)
+    lo = np.empty((n_nodes, n_rows), dtype=dtype)
+    for start in range(0, n_nodes, chunk):
+        block = slice(start, start + chunk)
+        planes = basis @ pqr[block]  # (chunk, 2 n_theta, n_t)
+        planes.max(axis=-1, out=hi[block])
+        planes.min(axis=-1, out=lo[block])
+    n_theta = theta.shape[0]
+    hi, lo = hi.T.astype(float), lo.T.astype(float)
+    return hi[:n_theta], lo[:n_theta], hi[n_theta:], lo[n_theta:]
+
+
+def static_plane_envelopes(
+    mx: ArrayLike, my: ArrayLike, mxy: ArrayLike, theta_deg: ArrayLike, chunk: int = 8
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Envelopes of the 'static' m_n and m_nt: :func:`plane_envelopes` in float64.
+
+    The static histories (one row per truck position) have the same layout as the dynamic ones.
+    They are computed once per scenario and are the DAF denominators, so the sweep is kept in
+    float64.
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like (n_positions, n_nodes)
+        Static moment histories (N m/m).
+    theta_deg : array_like (n_theta,)
+        Plane orientations (degrees).
+    chunk : int
+        Nodes processed per batch.
+
+    Returns
+    -------
+    mn_max, mn_min, mnt_max, mnt_min : ndarray (n_theta, n_nodes)
+        Envelopes (N m/m).
+    """
+    return plane_envelopes(mx, my, mxy, theta_deg, chunk=chunk, dtype=np.float64)
+
+
+def principal_moments(
+    mx: ArrayLike, my: ArrayLike, mxy: ArrayLike
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Principal bending moments and the plane of the larger one.
+
+    m_{1,2} = (m_x + m_y)/2 +/- sqrt(((m_x - m_y)/2)^2 + m_xy^2); the twisting moment vanishes
+    on both principal planes, and ``m_1 - m_2`` is twice the largest twisting moment.
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like, broadcastable
+        Moments (N m/m).
+
+    Returns
+    -------
+    m1, m2 : ndarray
+        Larger and smaller principal moments (N m/m), ``m1 >= m2``.
+    theta1_deg : ndarray
+        Orientation in [0, 180) of the plane carrying ``m1``, in the angle convention of
+        equation (10) (:func:`plane_moments` at ``theta1_deg`` returns ``m1``); ``m2`` acts at
+        ``theta1_deg + 90``. Zero where the moment state is isotropic.
+    """
+    mx, my, mxy = (np.asarray(m, dtype=float) for m in (mx, my, mxy))
+    p, q = 0.5 * (mx + my), 0.5 * (mx - my)
+    radius = np.hypot(q, mxy)
+    theta1 = np.mod(0.5 * np.degrees(np.arctan2(-mxy, q)), 180.0)
+    return p + radius, p - radius, theta1
+
+
+def _wood_armer_bottom(
+    mx: np.ndarray, my: np.ndarray, mxy: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Sagging (bottom steel) Wood-Armer moments, each >= 0 (N m/m)."""
+    a = np.abs(mxy)
+    mx_star, my_star = mx + a, my + a
+    x_neg, y_neg = mx_star < 0.0, my_star < 0.0
+    # The divisions are only used where their branch holds, and there |m| > |m_xy| >= 0.
+    safe_mx = np.where(x_neg, mx, 1.0)
+    safe_my = np.where(y_neg, my, 1.0)
+    my_star = np.where(x_neg, my + np.abs(mxy**2 / safe_mx), my_star)
+    mx_star = np.where(y_neg, mx + np.abs(mxy**2 / safe_my), mx_star)
+    # The final clip zeroes the reset component (negative by its branch condition) and any
+    # recomputed value still negative (the state hogs on every plane: no bottom steel).
+    return np.maximum(mx_star, 0.0), np.maximum(my_star, 0.0)
+
+
+def wood_armer(mx: ArrayLike, my: ArrayLike, mxy: ArrayLike) -> dict[str, np.ndarray]:
+    """Wood-Armer design moments for orthogonal reinforcement along x and y.
+
+    Bottom (sagging): m_x* = m_x + |m_xy|, m_y* = m_y + |m_xy|; if m_x* < 0 then m_x* = 0 and
+    m_y* = m_y + |m_xy^2 / m_x|; if m_y* < 0 then m_y* = 0 and m_x* = m_x + |m_xy^2 / m_y|; a
+    value still negative after that (the moment state hogs on every plane) means no bottom steel
+    (0). Top (hogging) is the same with signs reversed: top(m) = -bottom(-m).
+
+    These satisfy the normal-moment yield criterion on every plane:
+    ``mx_bottom cos^2 t + my_bottom sin^2 t >= m_n(t)`` and
+    ``mx_top cos^2 t + my_top sin^2 t <= m_n(t)`` for all t.
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like, broadcastable
+        Moments (N m/m), sagging positive.
+
+    Returns
+    -------
+    dict of ndarray
+        ``mx_bottom``, ``my_bottom`` (>= 0, sagging capacities required) and ``mx_top``,
+        ``my_top`` (<= 0: hogging capacities required, signed like the moments), N m/m.
+    """
+    mx, my, mxy = np.broadcast_arrays(*(np.asarray(m, dtype=float) for m in (mx, my, mxy)))
+    mx_b, my_b = _wood_armer_bottom(mx, my, mxy)
+    mx_t, my_t = _wood_armer_bottom(-mx, -my, -mxy)
+    # 0.0 - x rather than -x so that "no top steel" is +0.0, not -0.0.
+    return {"mx_bottom": mx_b, "my_bottom": my_b, "mx_top": 0.0 - mx_t, "my_top": 0.0 - my_t}
+
+
+def wood_armer_envelopes(mx: ArrayLike, my: ArrayLike, mxy: ArrayLike) -> dict[str, np.ndarray]:
+    """Per-node envelopes over time of the Wood-Armer design moments.
+
+    Each component is enveloped on its own (its governing instants may differ), which is the
+    usual, conservative design envelope.
+
+    Parameters
+    ----------
+    mx, my, mxy : array_like (n_t, n_nodes)
+        Moment histories (N m/m).
+
+    Returns
+    -------
+    dict of ndarray (n_nodes,)
+        ``mx_bottom``, ``my_bottom``: max over time (>= 0); ``mx_top``, ``my_top``: min over
+        time (<= 0). N m/m.
+    """
+    mx, my, mxy = _check_histories(mx, my, mxy)
+    design = wood_armer(mx, my, mxy)
+    return {
+        key: value.max(axis=0) if key.endswith("bottom") else value.min(axis=0)
+        for key, value in design.items()
+    }
