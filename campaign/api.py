@@ -127,6 +127,7 @@ def launch(
             failures.append((result.job.job_id, result.reason))
 
     run_jobs(todo, write, n_jobs=jobs, progress=progress)
+    st.tidy()
     return LaunchSummary(
         store=st.root,
         name=cfg.name,
@@ -240,4 +241,6 @@ def code_version() -> str:
     except (OSError, subprocess.SubprocessError):
         return campaign.__version__
     commit = out.stdout.strip()
-    return f"{campaign.__version__}+g{commit}" if out.returncode == 0 and commit else campaign.__version__
+    if out.returncode != 0 or not commit:
+        return campaign.__version__
+    return f"{campaign.__version__}+g{commit}"

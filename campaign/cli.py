@@ -7,7 +7,7 @@ stderr, nothing written).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, NoReturn, Optional
+from typing import Annotated, NoReturn
 
 import typer
 
@@ -36,11 +36,11 @@ def launch(
         int, typer.Option("--jobs", "-j", help="Worker processes; 1 runs in this process.")
     ] = 2,
     seeds: Annotated[
-        Optional[int],  # noqa: UP007 (typer needs Optional on Python 3.10)
+        int | None,
         typer.Option(help="Random roads per grid cell instead of the config's 'seeds'."),
     ] = None,
     store: Annotated[
-        Optional[Path],  # noqa: UP007
+        Path | None,
         typer.Option(help="Store directory instead of the config's (default data/<name>)."),
     ] = None,
     new_store: Annotated[
@@ -52,7 +52,11 @@ def launch(
     ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
-    """Run the campaign's jobs that are not done yet; rerun to resume an interrupted launch."""
+    """Run the campaign's jobs that are not done yet; rerun to resume an interrupted launch.
+
+    Exit status: 0 all jobs done, 1 some jobs failed (reasons on stderr and in the job table),
+    2 invalid config or store (nothing written).
+    """
     try:
         summary = api.launch(
             config, jobs=jobs, seeds=seeds, store=store, new_store=new_store, progress=not quiet

@@ -390,7 +390,8 @@ def _problem(err: dict[str, Any]) -> str:
         return "required key missing"
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(kind, "<=")
-        return f"must be {op} {next(iter(ctx.values()))} (got {_short(err['input'])})"
+        limit = next(iter(ctx.values()))
+        return f"must be {op} {limit:g} (got {_short(err['input'])})"
     if kind == "literal_error":
         return f"must be one of {ctx['expected']} (got {_short(err['input'])})"
     if kind == "union_tag_invalid":

@@ -51,6 +51,7 @@ _KEYS = [
 ]
 _MOMENTS = ["mx_max", "mx_min", "my_max", "my_min", "mxy_max", "mxy_min"]
 _PLANES = ["mn_max", "mn_min", "mnt_max", "mnt_min"]
+_VALUES = set(_MOMENTS + _PLANES)
 SCHEMAS = {
     "envelopes": pa.schema(
         _KEYS + [("x", pa.float64()), ("y", pa.float64())] + [(c, pa.float64()) for c in _MOMENTS]
@@ -126,7 +127,9 @@ class Store:
             else:
                 meta = {**meta, "created": old.get("created", meta.get("created"))}
         elif self.root.exists() and any(p.name != self.tmp_dir.name for p in self.root.iterdir()):
-            raise StoreError(f"{self.root} exists and is not a campaign store; choose another --store")
+            raise StoreError(
+                f"{self.root} exists and is not a campaign store; choose another --store"
+            )
         for d in (self.root, self.jobs_dir, self.tmp_dir, *(self.root / t for t in TABLES)):
             d.mkdir(parents=True, exist_ok=True)
         self._write_bytes(self.meta_path, json.dumps({"format": FORMAT, **meta}, indent=1).encode())
@@ -176,8 +179,7 @@ class Store:
         for table in TABLES:
             arrow = _to_arrow(frames[table], {**keys, "job_id": job_id}, SCHEMAS[table])
             self._atomic(
-                self._data_path(table, kind, job_id),
-                lambda fh, t=arrow: pq.write_table(t, fh, compression="zstd"),
+                self._data_path(table, kind, job_id), lambda fh, t=arrow: _write_parquet(t, fh)
             )
         self._write_record(record)
 
@@ -189,7 +191,7 @@ class Store:
 
     def _write_record(self, record: dict[str, Any]) -> None:
         """Atomically write the job-table record."""
-        text = json.dumps(record, indent=1, sort_keys=True, default=_json_default)
+        text = json.dumps(record, indent=1, default=_json_default)
         self._write_bytes(self.jobs_dir / f"{record['job_id']}.json", text.encode())
 
     def clean(self) -> None:
@@ -201,13 +203,19 @@ class Store:
                 if f.stem not in done:
                     f.unlink()
 
+    def tidy(self) -> None:
+        """Remove the temporary directory if nothing is left in it (end of a launch)."""
+        if self.tmp_dir.is_dir() and not any(self.tmp_dir.iterdir()):
+            self.tmp_dir.rmdir()
+
     # --- reading ---------------------------------------------------------------------------
 
     def records(self) -> list[dict[str, Any]]:
         """All job-table records."""
         if not self.jobs_dir.is_dir():
             return []
-        return [json.loads(p.read_text(encoding="utf-8")) for p in sorted(self.jobs_dir.glob("*.json"))]
+        paths = sorted(self.jobs_dir.glob("*.json"))
+        return [json.loads(p.read_text(encoding="utf-8")) for p in paths]
 
     def done_ids(self) -> set[str]:
         """Ids of the jobs that are done and whose data files are all present."""
@@ -287,12 +295,24 @@ def _to_arrow(frame: pd.DataFrame, keys: dict[str, Any], schema: pa.Schema) -> p
     for fld in schema:
         if fld.name in keys:
             value = keys[fld.name]
-            columns.append(pa.nulls(n, fld.type) if value is None else pa.array([value] * n, fld.type))
+            if value is None:
+                columns.append(pa.nulls(n, fld.type))
+            else:
+                columns.append(pa.array([value] * n, fld.type))
         elif fld.name in frame.columns:
             columns.append(pa.array(frame[fld.name].to_numpy(), fld.type))
         else:
             columns.append(pa.nulls(n, fld.type))
     return pa.Table.from_arrays(columns, schema=schema)
+
+
+def _write_parquet(table: pa.Table, fh: IO[bytes]) -> None:
+    """Write Parquet: keys dictionary-encoded, moments byte-stream-split (lossless, ~half size)."""
+    values = [c for c in table.column_names if c in _VALUES]
+    keys = [c for c in table.column_names if c not in _VALUES]
+    pq.write_table(
+        table, fh, compression="zstd", use_dictionary=keys, use_byte_stream_split=values
+    )
 
 
 def _json_default(value: Any) -> Any:

@@ -20,6 +20,7 @@ from campaign.physics.road import (
     RoadProfile,
     gd_n0,
     iso8608_profile,
+    band_line_power,
     iso8608_psd,
     moving_average,
     patch_kernel,
@@ -92,8 +93,9 @@ def test_profile_of_unknown_class_raises_naming_it(bad):
 
 def test_periodogram_of_one_full_period_equals_gd_at_every_line():
     # Harmonic superposition: a profile sampled over exactly one FFT period (N = 2^14 samples)
-    # has one-sided periodogram 2 dx |X_k|^2 / N = A_k^2 L / 2 = Gd(n_k) at each line in band
-    # and 0 outside, whatever the phases. Deterministic: tolerance is floating-point rounding.
+    # has one-sided periodogram 2 dx |X_k|^2 / N = A_k^2 L / 2 = P_k / dn at each line, P_k the
+    # bin integral of Gd, and 0 outside, whatever the phases (deterministic: rounding only).
+    # Away from the band edges P_k / dn equals Gd(n_k) to the midpoint rule's O((dn/n)^2).
     params = replace(UNFILTERED, dx=0.05)
     n_fft = 2**14
     profile = iso8608_profile(np.random.default_rng(3), params, 0.0, (n_fft - 1) * params.dx)
@@ -101,12 +103,18 @@ def test_periodogram_of_one_full_period_equals_gd_at_every_line():
     spectrum = np.fft.rfft(profile.elevation, axis=-1)
     periodogram = 2.0 * params.dx * np.abs(spectrum) ** 2 / n_fft
     freq = np.fft.rfftfreq(n_fft, d=params.dx)
-    band = (freq >= params.n_min) & (freq <= params.n_max)
-    expected = iso8608_psd(freq[band], "A")
+    dn = 1.0 / (n_fft * params.dx)
+    power = band_line_power(freq, dn, params)
+    band = power > 0
+    expected = power[band] / dn
     np.testing.assert_allclose(
         periodogram[:, band], np.broadcast_to(expected, (2, band.sum())), rtol=1e-9
     )
     assert periodogram[:, ~band].max() < 1e-12 * expected.min()
+    inner = (freq > params.n_min + dn) & (freq < params.n_max - dn)
+    np.testing.assert_allclose(
+        periodogram[0, inner], iso8608_psd(freq[inner], "A"), rtol=(dn / params.n_min) ** 2
+    )
 
 
 @pytest.mark.parametrize(("road_class", "seeds"), [("A", range(10)), ("C", range(100, 110))])
@@ -135,15 +143,14 @@ def test_welch_psd_of_filtered_profile_carries_the_sinc_squared_factor():
 
 
 def test_variance_over_one_period_equals_band_integral():
-    # Parseval over one FFT period: variance = sum A_i^2 / 2 = sum Gd(n_i) dn exactly, which is
-    # the midpoint rule for the closed-form band integral Gd(n0) n0^2 (1/n_min - 1/n_max); the
-    # rule's band edges sit within dn/2 of n_min, n_max, so the relative error is at most
-    # dn / (2 n_min) = 0.35 % for L = 2^17 x 0.1 m = 13107 m (measured -0.22 %). Tolerance 0.5 %.
-    params = replace(UNFILTERED, dx=0.1)
-    n_fft = 2**17
+    # Parseval over one FFT period: variance = sum A_i^2 / 2 = sum of the bin integrals of Gd,
+    # which is exactly the closed-form band integral Gd(n0) n0^2 (1/n_min - 1/n_max), even for
+    # a road as short as the study's (2^13 x 0.02 m = 164 m, 0.0061 cycle/m lines). Rounding only.
+    params = replace(UNFILTERED, dx=0.02)
+    n_fft = 2**13
     profile = iso8608_profile(np.random.default_rng(11), params, 0.0, (n_fft - 1) * params.dx)
     assert profile.elevation.shape == (2, n_fft)
-    np.testing.assert_allclose(profile.elevation.var(axis=1), band_variance(params), rtol=5e-3)
+    np.testing.assert_allclose(profile.elevation.var(axis=1), band_variance(params), rtol=1e-9)
 
 
 def test_variance_over_a_window_equals_band_integral_on_average():

@@ -302,17 +302,9 @@ def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
     fc = np.concatenate(
         [np.einsum("twm,tw->tm", phi_w, vehicle.static_load + g), -g @ e], axis=1
     )
-    keff_inv = np.linalg.inv(kc + scheme.a0 * mc + scheme.a1 * cc)
-    x_all = np.zeros((n_s, n))
-    v_all = np.zeros((n_s, n))
-    x_all[0, uu], v_all[0, uu] = u_app[-1], v_app[-1]
-    acc = np.concatenate([np.zeros(n_m), a_app[-1]])
-    x_all[0, qq] = 0.0
-    for i in range(n_s - 1):
-        hm, hc = scheme.history_terms(x_all[i], v_all[i], acc)
-        x_new = keff_inv[i + 1] @ (fc[i + 1] + mc @ hm + cc[i + 1] @ hc)
-        v_all[i + 1], acc = scheme.update(x_new, x_all[i], v_all[i], acc)
-        x_all[i + 1] = x_new
+    x0 = np.concatenate([np.zeros(n_m), u_app[-1]])
+    v0 = np.concatenate([np.zeros(n_m), v_app[-1]])
+    x_all, v_all = _trapezoidal_time_varying(mc, cc, kc, fc, x0, v0, scheme)
     _check_finite(x_all, "modal response")
     q, qd, u, ud = x_all[:, qq], v_all[:, qq], x_all[:, uu], v_all[:, uu]
     wb = np.einsum("twm,tm->tw", phi_w, q)
@@ -339,6 +331,46 @@ def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
         iterations=np.ones(n_s - 1, dtype=int),
         converged=True,
     )
+
+
+def _trapezoidal_time_varying(mc, cc, kc, fc, x0, v0, scheme: Newmark):
+    """Newmark (delta 1/2, beta 1/4) on M x'' + C_n x' + K_n x = F_n with step-varying C, K.
+
+    With equilibrium at every step, the scheme is the trapezoidal rule on (x, v); eliminating
+    v_{n+1} = a1 (x_{n+1} - x_n) - v_n gives, with K*_{n+1} = K_{n+1} + a0 M + a1 C_{n+1},
+
+        K*_{n+1} x_{n+1} = (a0 M + a1 C_{n+1} - K_n) x_n + (2 a1 M + C_{n+1} - C_n) v_n
+                           + F_n + F_{n+1},
+
+    so every step is one product with a precomputed transition matrix (batched solves before
+    the loop, a single matrix-vector product per step inside it).
+    """
+    if scheme.delta != 0.5 or scheme.beta != 0.25:
+        raise ValueError("the modal solver integrates with delta = 0.5, beta = 0.25")
+    a0, a1 = scheme.a0, scheme.a1
+    n_s, n = fc.shape
+    keff = kc[1:] + a0 * mc + a1 * cc[1:]
+    rhs = np.concatenate(
+        [
+            a0 * mc + a1 * cc[1:] - kc[:-1],
+            2.0 * a1 * mc + cc[1:] - cc[:-1],
+            (fc[:-1] + fc[1:])[:, :, None],
+        ],
+        axis=2,
+    )
+    sol = np.linalg.solve(keff, rhs)  # (n_s - 1, n, 2 n + 1)
+    p, q, g = sol[:, :, :n], sol[:, :, n : 2 * n], sol[:, :, 2 * n]
+    eye = np.eye(n)
+    trans = np.concatenate(
+        [np.concatenate([p, q], axis=2), np.concatenate([a1 * (p - eye), a1 * q - eye], axis=2)],
+        axis=1,
+    )
+    forcing = np.concatenate([g, a1 * g], axis=1)
+    state = np.empty((n_s, 2 * n))
+    state[0] = np.concatenate([x0, v0])
+    for i in range(n_s - 1):
+        state[i + 1] = trans[i] @ state[i] + forcing[i]
+    return state[:, :n], state[:, n:]
 
 
 def solve_uncoupled(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics, scheme: Newmark,

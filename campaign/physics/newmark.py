@@ -79,8 +79,41 @@ class Newmark:
         return v_new, a_new
 
 
+def linear_scan(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """All states of x_{n+1} = T x_n + g_n at once, by a log-depth prefix scan.
+
+    Parameters
+    ----------
+    transition : ndarray (m, m)
+        Constant transition matrix T.
+    x0 : ndarray (m,)
+        Initial state.
+    g : ndarray (n_steps - 1, m)
+        Forcing of each step.
+
+    Returns
+    -------
+    ndarray (n_steps, m)
+        x_0 ... x_{n_steps - 1}. Exact up to round-off (x_n = sum_k T^(n-k) b_k with b_0 = x0,
+        b_k = g_{k-1}), accumulated in ceil(log2 n_steps) matrix products instead of a Python
+        loop over steps.
+    """
+    y = np.concatenate([x0[None, :], g], axis=0)
+    power = transition
+    shift = 1
+    while shift < y.shape[0]:
+        y[shift:] = y[shift:] + y[:-shift] @ power.T
+        power = power @ power
+        shift *= 2
+    return y
+
+
 def integrate_linear(m, c, k, f, u0, v0, scheme: Newmark):
     """Integrate a small dense linear system with constant matrices.
+
+    Newmark with delta = 1/2, beta = 1/4 is the trapezoidal rule on the state s = (u, v), so
+    the whole history is the linear recurrence s_{n+1} = T s_n + G (f_n + f_{n+1}), evaluated
+    with :func:`linear_scan` (no loop over steps); other Newmark constants use the step loop.
 
     Parameters
     ----------
@@ -97,13 +130,35 @@ def integrate_linear(m, c, k, f, u0, v0, scheme: Newmark):
     u, v, a : ndarray (n_steps, n)
     """
     n_steps, n = f.shape
+    if n == 0:
+        empty = np.zeros((n_steps, 0))
+        return empty, empty, empty
+    if scheme.delta == 0.5 and scheme.beta == 0.25:
+        return _integrate_trapezoidal(m, c, k, f, u0, v0, scheme.dt)
+    return _integrate_stepwise(m, c, k, f, u0, v0, scheme)
+
+
+def _integrate_trapezoidal(m, c, k, f, u0, v0, dt):
+    n = m.shape[0]
+    m_inv = np.linalg.inv(m)
+    a_cont = np.block([[np.zeros((n, n)), np.eye(n)], [-m_inv @ k, -m_inv @ c]])
+    lhs = np.eye(2 * n) - 0.5 * dt * a_cont
+    transition = np.linalg.solve(lhs, np.eye(2 * n) + 0.5 * dt * a_cont)
+    gain = np.linalg.solve(lhs, np.vstack([np.zeros((n, n)), 0.5 * dt * m_inv]))
+    g = (f[:-1] + f[1:]) @ gain.T
+    s = linear_scan(transition, np.concatenate([u0, v0]), g)
+    u, v = s[:, :n], s[:, n:]
+    a = (f - v @ c.T - u @ k.T) @ m_inv.T
+    return u, v, a
+
+
+def _integrate_stepwise(m, c, k, f, u0, v0, scheme: Newmark):
+    n_steps, n = f.shape
     u = np.empty((n_steps, n))
     v = np.empty_like(u)
     a = np.empty_like(u)
     u[0], v[0] = u0, v0
-    a[0] = np.linalg.solve(m, f[0] - c @ v0 - k @ u0) if n else u0
-    if n == 0:
-        return u, v, a
+    a[0] = np.linalg.solve(m, f[0] - c @ v0 - k @ u0)
     keff_inv = np.linalg.inv(scheme.effective(m, c, k))
     for i in range(n_steps - 1):
         hm, hc = scheme.history_terms(u[i], v[i], a[i])

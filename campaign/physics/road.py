@@ -10,9 +10,11 @@ one-sided, in m^3 (m^2 per cycle/m), with Gd(n0) of class k in 'A'..'H' (A = 0) 
 A profile is a harmonic superposition (the random-phase method used by the study, its
 reference [37]):
 
-    r(x) = sum_i sqrt(2 Gd(n_i) dn) cos(2 pi n_i (x - x_origin) + phi_i),
+    r(x) = sum_i sqrt(2 P_i) cos(2 pi n_i (x - x_origin) + phi_i),
 
-over the lines n_i = i / L, i = 1, 2, ..., that fall inside the band [n_min, n_max]
+with P_i the integral of Gd over the bin [n_i - dn/2, n_i + dn/2] of line n_i (clipped to the
+band; ~ Gd(n_i) dn), over the lines n_i = i / L, i = 1, 2, ..., whose bins meet the band
+[n_min, n_max]
 (``RoadParams``; ISO 8608's 0.011..2.83 cycle/m by default), with dn = 1 / L, L = N dx and N the
 next power of two covering the sampled length (the requested range plus the filter margin).
 Each line of each track has its own phase phi_i, uniform in [0, 2 pi), drawn from the caller's
@@ -289,16 +291,34 @@ def _n_samples(x_start: float, x_end: float, dx: float) -> int:
     return int(np.ceil((x_end - x_start) / dx - _ROUNDING)) + 1
 
 
+def band_line_power(
+    freq: np.ndarray, dn: float, params: RoadParams
+) -> np.ndarray:
+    """Variance carried by each spectral line: the integral of Gd over its bin (m^2).
+
+    The bin of line n_i is [n_i - dn/2, n_i + dn/2] clipped to the band [n_min, n_max]; with
+    Gd = Gd(n0) n0^2 n^-2 the integral is Gd(n0) n0^2 (1/a - 1/b). Summed over the lines this is
+    exactly the band integral, however short the road (the midpoint rule Gd(n_i) dn would
+    overstate the steep low-frequency end: +16 % variance for a 164 m period).
+    """
+    lo = np.clip(freq - dn / 2.0, params.n_min, params.n_max)
+    hi = np.clip(freq + dn / 2.0, params.n_min, params.n_max)
+    g0 = gd_n0(params.road_class, params.gd0_class_a) * N0**2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        power = np.where(hi > lo, g0 * (1.0 / lo - 1.0 / hi), 0.0)
+    return power
+
+
 def _harmonic_sum(
     rng: np.random.Generator, params: RoadParams, n_fft: int, n_tracks: int
 ) -> np.ndarray:
     """One period (n_fft samples) of the random-phase harmonic sum of each track (m)."""
     length = n_fft * params.dx
     freq = np.arange(n_fft // 2 + 1) / length
-    band = np.flatnonzero((freq >= params.n_min) & (freq <= params.n_max))
-    amplitude = np.sqrt(
-        2.0 * iso8608_psd(freq[band], params.road_class, params.gd0_class_a) / length
-    )
+    power = band_line_power(freq, 1.0 / length, params)
+    power[0] = 0.0
+    band = np.flatnonzero(power > 0.0)
+    amplitude = np.sqrt(2.0 * power[band])
     phase = rng.uniform(0.0, 2.0 * np.pi, size=(n_tracks, band.size))
     coeff = np.zeros((n_tracks, freq.size), dtype=complex)
     # irfft sums (2 / N) Re(c_k exp(2 pi i k j / N)) for 0 < k < N/2 (the band excludes N/2).

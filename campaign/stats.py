@@ -1,0 +1,847 @@
+"""Dynamic amplification (DAF, FDAF) of the stored envelopes, statistics over seeds, design moments.
+
+All moments in kN m/m, sagging positive; x, y in m; theta in degrees (0..179, the study's angle).
+
+Moment types
+    A *moment type* is a stored envelope column read in one sense: ``mx_sag`` (``mx_max``),
+    ``mx_hog`` (``mx_min``), ``my_sag``, ``my_hog``, ``mxy_pos`` (``mxy_max``), ``mxy_neg``
+    (``mxy_min``), and on every plane ``mn_sag`` (``mn_max``), ``mn_hog`` (``mn_min``),
+    ``mnt_pos`` (``mnt_max``), ``mnt_neg`` (``mnt_min``). A type of negative sense is handled
+    through its magnitude ``-value``, so a hogging DAF is the ratio of the two negative values.
+
+DAF and FDAF (DESIGN.md), per total job against the static job of the same path and bridge
+(``MATCH_KEYS``), per moment type and per plane orientation:
+    * DAF at a node = total envelope / static envelope at that node. It is NaN (undefined) where
+      the static magnitude is below ``rel_tol`` (default 1 %) of the largest static magnitude of
+      that moment type (at that theta) over the deck, e.g. m_x at the supports.
+    * FDAF = largest total magnitude over all nodes / static magnitude at the reference node, the
+      node of the largest static magnitude. ``daf_ref`` is the DAF at that reference node, so
+      ``fdaf >= daf_ref``; ``daf_max`` is the largest defined DAF over the deck.
+    * 'max over theta' (``theta`` NaN in the tables for a plane type): the same with each node's
+      envelope taken over all orientations first.
+
+Critical orientations (from each static job; a definition of this project, the study's are not
+in the excerpt): S1 is the (node, theta) of the largest static sagging m_n over the deck and all
+orientations, S2 the largest sagging m_n on the plane orthogonal to S1's (theta + 90 degrees);
+H1, H2 the same for hogging m_n (most negative). T1 is the largest positive twisting m_nt; as
+m_nt(theta + 90) = -m_nt(theta), the orthogonal plane only repeats it with the other sign, so T2
+is the largest twisting of either sense on the plane 45 degrees from T1's. On the study's deck
+this gives S1 at 0 (m_x), S2 at 90 (m_y), H1/H2 at 45/135, T1 at 45 ((m_x - m_y)/2 at midspan)
+and T2 at 90 or 0 (m_xy near the supports). Ties go to the smallest theta, then x, then y.
+
+Statistics over the seeds of a scenario (``SCENARIO_KEYS``): count, mean, standard deviation
+(ddof=1), percentiles 5/50/95 (numpy's linear interpolation), a bootstrap percentile 95 %
+confidence interval of the mean (``N_BOOT`` resamples from a generator seeded by (seed, sample
+size), so it is reproducible and the same sample always gets the same interval; NaN for fewer
+than 2 values), and the **characteristic value = the empirical 95th percentile** (``p95``: the
+value 5 % of crossings on that road exceed), with ``char_normal`` = mean + 1.645 sd beside it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import uuid
+from collections.abc import Iterator
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from campaign.store import Store, open_store
+
+MOMENTS: dict[str, tuple[str, float]] = {
+    "mx_sag": ("mx_max", 1.0),
+    "mx_hog": ("mx_min", -1.0),
+    "my_sag": ("my_max", 1.0),
+    "my_hog": ("my_min", -1.0),
+    "mxy_pos": ("mxy_max", 1.0),
+    "mxy_neg": ("mxy_min", -1.0),
+}
+"""Envelope moment types: column and sense."""
+PLANE_MOMENTS: dict[str, tuple[str, float]] = {
+    "mn_sag": ("mn_max", 1.0),
+    "mn_hog": ("mn_min", -1.0),
+    "mnt_pos": ("mnt_max", 1.0),
+    "mnt_neg": ("mnt_min", -1.0),
+}
+"""Plane moment types: column and sense."""
+CRITICAL: dict[str, tuple[str, tuple[str, ...], float]] = {
+    "S": ("mn_sag", ("mn_sag",), 90.0),
+    "H": ("mn_hog", ("mn_hog",), 90.0),
+    "T": ("mnt_pos", ("mnt_pos", "mnt_neg"), 45.0),
+}
+"""Critical orientations: letter -> (type of point 1, candidate types of point 2, its offset)."""
+SCENARIO_KEYS = ("path", "speed", "road_class", "damping_ratio")
+MATCH_KEYS = ("path", "damping_ratio")
+DAF_REL_TOL = 0.01
+N_BOOT = 2000
+BOOT_SEED = 0
+LEVEL = 0.95
+NORMAL_95 = 1.645
+STATS_FORMAT = 1
+STATS_DIR = "stats"
+FACTOR_VALUES = ("fdaf", "daf_ref", "daf_max", "total_max")
+
+
+# --- the amplification of one scenario, on arrays ---------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Amplification:
+    """DAF and FDAF of J total jobs against one static job, for one moment type.
+
+    Magnitudes are in the moment type's sense (positive for the governing sense), kN m/m.
+
+    Attributes
+    ----------
+    static_max, static_arg : ndarray (T,)
+        Largest static magnitude per orientation and its node (the reference node).
+    total_max, total_arg : ndarray (J, T)
+        Largest total magnitude per job and orientation, and its node.
+    fdaf, daf_ref : ndarray (J, T)
+        FDAF, and DAF at the reference node.
+    daf : ndarray (J, T, N)
+        DAF at every node (NaN where undefined).
+    daf_max, daf_arg : ndarray (J, T)
+        Largest defined DAF and its node (NaN and 0 if none is defined).
+    """
+
+    static_max: np.ndarray
+    static_arg: np.ndarray
+    total_max: np.ndarray
+    total_arg: np.ndarray
+    fdaf: np.ndarray
+    daf_ref: np.ndarray
+    daf: np.ndarray
+    daf_max: np.ndarray
+    daf_arg: np.ndarray
+
+
+def amplification(
+    static: np.ndarray, total: np.ndarray, rel_tol: float = DAF_REL_TOL
+) -> Amplification:
+    """DAF at every node and FDAF, from magnitudes in the moment's sense.
+
+    Parameters
+    ----------
+    static : ndarray (T, N)
+        Static magnitudes (kN m/m) per orientation and node.
+    total : ndarray (J, T, N)
+        Total magnitudes (kN m/m) of J jobs.
+    rel_tol : float
+        A node's DAF is NaN where its static magnitude is below ``rel_tol`` times the largest one.
+    """
+    static, total = np.asarray(static, dtype=float), np.asarray(total, dtype=float)
+    if static.ndim != 2 or total.shape[1:] != static.shape:
+        raise ValueError(f"shapes static (T, N) and total (J, T, N) needed: {static.shape}, "
+                         f"{total.shape}")
+    s_max, s_arg = static.max(axis=-1), static.argmax(axis=-1)
+    defined = s_max > 0.0
+    valid = defined[:, None] & (static >= rel_tol * s_max[:, None])
+    rows = np.arange(static.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        daf = np.where(valid, total / static, np.nan)
+        fdaf = np.where(defined, total.max(axis=-1) / s_max, np.nan)
+        daf_ref = np.where(defined, total[:, rows, s_arg] / s_max, np.nan)
+    filled = np.where(np.isnan(daf), -np.inf, daf)
+    d_arg = filled.argmax(axis=-1)
+    d_max = np.take_along_axis(filled, d_arg[..., None], axis=-1)[..., 0]
+    return Amplification(
+        static_max=s_max,
+        static_arg=s_arg,
+        total_max=total.max(axis=-1),
+        total_arg=total.argmax(axis=-1),
+        fdaf=fdaf,
+        daf_ref=daf_ref,
+        daf=daf,
+        daf_max=np.where(np.isfinite(d_max), d_max, np.nan),
+        daf_arg=d_arg,
+    )
+
+
+def _angle_distance(theta: np.ndarray, ref: float) -> np.ndarray:
+    """Distance between plane orientations modulo 180 degrees (0..90)."""
+    d = np.mod(np.asarray(theta, dtype=float) - ref, 180.0)
+    return np.minimum(d, 180.0 - d)
+
+
+def critical_points(
+    magnitudes: dict[str, np.ndarray], theta: np.ndarray
+) -> list[tuple[str, str, int, int]]:
+    """The critical orientations S1..T2 of one analysis (see the module docstring).
+
+    Parameters
+    ----------
+    magnitudes : dict[str, ndarray (T, N)]
+        Plane moment type -> magnitudes in its sense (kN m/m).
+    theta : ndarray (T,)
+        Orientations (degrees).
+
+    Returns
+    -------
+    list of (label, moment type, theta index, node index)
+    """
+    out = []
+    for letter, (first, second, offset) in CRITICAL.items():
+        if not all(m in magnitudes for m in (first, *second)):
+            continue
+        t1, n1 = np.unravel_index(np.argmax(magnitudes[first]), magnitudes[first].shape)
+        t2 = int(np.argmin(_angle_distance(theta, theta[t1] + offset)))
+        best = max(second, key=lambda m: magnitudes[m][t2].max())
+        out += [(f"{letter}1", first, int(t1), int(n1)),
+                (f"{letter}2", best, t2, int(np.argmax(magnitudes[best][t2])))]
+    return out
+
+
+# --- tables -> arrays ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class Cube:
+    """Rows of a table as dense arrays: jobs x orientations x nodes.
+
+    Attributes
+    ----------
+    meta : DataFrame
+        One row per job (key columns, ``seed``, ``job_id``), in array order.
+    theta : ndarray (T,)
+        Orientations (degrees); ``[nan]`` for a table without ``theta``.
+    x, y : ndarray (N,)
+        Node coordinates (m).
+    values : dict[str, ndarray (J, T, N)]
+    """
+
+    meta: pd.DataFrame
+    theta: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    values: dict[str, np.ndarray]
+
+
+def to_cube(frame: pd.DataFrame, columns: list[str], job_col: str | None = "job_id") -> Cube:
+    """Arrange a table with the same nodes (and orientations) for every job as dense arrays.
+
+    Raises
+    ------
+    ValueError
+        If the jobs do not share the same nodes and orientations.
+    """
+    n = len(frame)
+    jobs = frame[job_col].to_numpy() if job_col else np.zeros(n, dtype=int)
+    job_codes, job_ids = pd.factorize(jobs, sort=True)
+    theta = frame["theta"].to_numpy(float) if "theta" in frame else np.full(n, np.nan)
+    x, y = frame["x"].to_numpy(float), frame["y"].to_numpy(float)
+    order = np.lexsort((y, x, theta, job_codes))
+    n_j = len(job_ids)
+    n_t = max(1, len(np.unique(theta[~np.isnan(theta)])))
+    if n_j == 0 or n % (n_j * n_t):
+        raise ValueError("every job must have the same nodes and orientations")
+    shape = (n_j, n_t, n // (n_j * n_t))
+    grid = {k: v[order].reshape(shape) for k, v in (("t", theta), ("x", x), ("y", y))}
+    for k, v in grid.items():
+        if not np.allclose(v, v[:1, :1] if k != "t" else v[:1, :, :1], equal_nan=True):
+            raise ValueError("every job must have the same nodes and orientations")
+    first = order.reshape(n_j, -1)[:, 0]
+    meta_cols = [c for c in (*SCENARIO_KEYS, "seed", "job_id") if c in frame.columns]
+    return Cube(
+        meta=frame[meta_cols].iloc[first].reset_index(drop=True),
+        theta=grid["t"][0, :, 0],
+        x=grid["x"][0, 0],
+        y=grid["y"][0, 0],
+        values={c: frame[c].to_numpy(float)[order].reshape(shape) for c in columns},
+    )
+
+
+def split_kinds(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(static rows, total rows) of a table read from the store (its ``kind`` column)."""
+    kind = frame["kind"].astype(str)
+    return frame[kind == "static"], frame[kind == "total"]
+
+
+def _present(keys: tuple[str, ...], *frames: pd.DataFrame) -> list[str]:
+    """The keys that are columns of every frame."""
+    return [k for k in keys if all(k in f.columns for f in frames)]
+
+
+def scenario_pairs(
+    static: pd.DataFrame, total: pd.DataFrame
+) -> Iterator[tuple[tuple, pd.DataFrame, pd.DataFrame]]:
+    """(scenario key, static rows, total rows) per scenario, in sorted scenario order.
+
+    The scenario key holds the values of the ``SCENARIO_KEYS`` columns present; the static job
+    is the one with the same ``MATCH_KEYS`` (path and bridge). Scenarios without a static job are
+    skipped.
+
+    Raises
+    ------
+    ValueError
+        If more than one static job matches a scenario.
+    """
+    scen = _present(SCENARIO_KEYS, total)
+    match = _present(MATCH_KEYS, static, total)
+    for key, rows in total.groupby(scen, dropna=False, sort=True, observed=True):
+        sel = np.ones(len(static), dtype=bool)
+        for k in match:
+            sel &= static[k].to_numpy() == rows[k].iloc[0]
+        base = static[sel]
+        if base.empty:
+            continue
+        if "job_id" in base and base["job_id"].nunique() > 1:
+            where = dict(zip(scen, key, strict=True))
+            raise ValueError(f"several static jobs match scenario {where}")
+        yield tuple(None if pd.isna(v) else v for v in key), base, rows
+
+
+# --- per-job factors and per-node DAF -----------------------------------------------------------
+
+
+def _columns(kind: dict[str, tuple[str, float]], frame: pd.DataFrame) -> dict[str, tuple]:
+    """The moment types whose column holds data."""
+    return {m: cs for m, cs in kind.items() if cs[0] in frame and frame[cs[0]].notna().any()}
+
+
+def _factor_rows(
+    cube: Cube, moment: str, theta: np.ndarray, amp: Amplification, sign: float
+) -> pd.DataFrame:
+    """One row per job and orientation of an :class:`Amplification`."""
+    n_j, n_t = amp.total_max.shape
+    rows = cube.meta.loc[cube.meta.index.repeat(n_t)].reset_index(drop=True)
+    d_ok = np.isfinite(amp.daf_max).ravel()
+    return rows.assign(
+        moment=moment,
+        theta=np.tile(theta, n_j),
+        static_max=np.tile(sign * amp.static_max, n_j),
+        static_x=np.tile(cube.x[amp.static_arg], n_j),
+        static_y=np.tile(cube.y[amp.static_arg], n_j),
+        total_max=sign * amp.total_max.ravel(),
+        total_x=cube.x[amp.total_arg].ravel(),
+        total_y=cube.y[amp.total_arg].ravel(),
+        fdaf=amp.fdaf.ravel(),
+        daf_ref=amp.daf_ref.ravel(),
+        daf_max=amp.daf_max.ravel(),
+        daf_max_x=np.where(d_ok, cube.x[amp.daf_arg].ravel(), np.nan),
+        daf_max_y=np.where(d_ok, cube.y[amp.daf_arg].ravel(), np.nan),
+    )
+
+
+def _point_rows(
+    cube: Cube, label: str, point: tuple[int, int], static: np.ndarray, total: np.ndarray,
+    sign: float,
+) -> pd.DataFrame:
+    """Rows of a critical point: its static value is the reference (fdaf, daf_ref at the point)."""
+    ti, ni = point
+    amp = amplification(static[ti : ti + 1], total[:, ti : ti + 1])
+    ref = static[ti, ni]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        amp = Amplification(
+            static_max=np.array([ref]), static_arg=np.array([ni]),
+            total_max=amp.total_max, total_arg=amp.total_arg,
+            fdaf=amp.total_max / ref, daf_ref=total[:, ti : ti + 1, ni] / ref,
+            daf=amp.daf, daf_max=amp.daf_max, daf_arg=amp.daf_arg,
+        )
+    return _factor_rows(cube, label, cube.theta[ti : ti + 1], amp, sign)
+
+
+def _scenario_factors(
+    s_env: pd.DataFrame, t_env: pd.DataFrame, s_pl: pd.DataFrame | None,
+    t_pl: pd.DataFrame | None, rel_tol: float,
+) -> list[pd.DataFrame]:
+    """Factor rows of one scenario."""
+    out = []
+    moments = _columns(MOMENTS, s_env)
+    cols = [c for c, _ in moments.values()]
+    sc, tc = to_cube(s_env, cols), to_cube(t_env, cols)
+    for m, (c, sign) in moments.items():
+        amp = amplification(sign * sc.values[c][0], sign * tc.values[c], rel_tol)
+        out.append(_factor_rows(tc, m, tc.theta, amp, sign))
+    if s_pl is None or t_pl is None or s_pl.empty:
+        return out
+    planes = _columns(PLANE_MOMENTS, s_pl)
+    cols = [c for c, _ in planes.values()]
+    sc, tc = to_cube(s_pl, cols), to_cube(t_pl, cols)
+    mags = {m: (sign * sc.values[c][0], sign * tc.values[c]) for m, (c, sign) in planes.items()}
+    for m, (static, total) in mags.items():
+        sign = planes[m][1]
+        out.append(_factor_rows(tc, m, tc.theta, amplification(static, total, rel_tol), sign))
+        amp = amplification(static.max(axis=0)[None], total.max(axis=1)[:, None], rel_tol)
+        out.append(_factor_rows(tc, m, np.array([np.nan]), amp, sign))
+    points = critical_points({m: v[0] for m, v in mags.items()}, sc.theta)
+    for label, m, ti, ni in points:
+        out.append(_point_rows(tc, label, (ti, ni), *mags[m], planes[m][1]))
+    return out
+
+
+def job_factors(
+    static_env: pd.DataFrame,
+    total_env: pd.DataFrame,
+    static_planes: pd.DataFrame | None = None,
+    total_planes: pd.DataFrame | None = None,
+    rel_tol: float = DAF_REL_TOL,
+) -> pd.DataFrame:
+    """FDAF, DAF at the reference node and the largest DAF, per total job and moment type.
+
+    Parameters
+    ----------
+    static_env, total_env : DataFrame
+        Envelope rows (store columns) of the static and total jobs.
+    static_planes, total_planes : DataFrame, optional
+        Plane rows; adds the plane moment types per theta and over theta, and the critical
+        orientations S1..T2 (rows with ``moment`` = the label, the point's static value as
+        reference).
+    rel_tol : float
+        DAF guard (see module docstring).
+
+    Returns
+    -------
+    DataFrame
+        Key columns, ``seed``, ``job_id``, ``moment``, ``theta`` (NaN: envelope type or max over
+        theta), ``static_max``, ``static_x``, ``static_y`` (reference node), ``total_max``,
+        ``total_x``, ``total_y`` (signed kN m/m, m), ``fdaf``, ``daf_ref``, ``daf_max``,
+        ``daf_max_x``, ``daf_max_y``.
+    """
+    planes = {}
+    if static_planes is not None and total_planes is not None:
+        planes = {k: (b, t) for k, b, t in scenario_pairs(static_planes, total_planes)}
+    out = []
+    for key, s_env, t_env in scenario_pairs(static_env, total_env):
+        s_pl, t_pl = planes.get(key, (None, None))
+        out += _scenario_factors(s_env, t_env, s_pl, t_pl, rel_tol)
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+
+
+def node_daf(
+    static: pd.DataFrame,
+    total: pd.DataFrame,
+    rel_tol: float = DAF_REL_TOL,
+    over_theta: bool = False,
+) -> pd.DataFrame:
+    """DAF at every node of every total job, per moment type (long table).
+
+    Parameters
+    ----------
+    static, total : DataFrame
+        Envelope rows, or plane rows (then per theta, or over theta if ``over_theta``).
+    rel_tol : float
+        DAF guard.
+    over_theta : bool
+        Plane rows only: each node's envelope over all orientations (``theta`` NaN).
+
+    Returns
+    -------
+    DataFrame
+        Key columns, ``seed``, ``job_id``, ``moment``, ``theta``, ``x``, ``y``, ``static``,
+        ``total`` (signed kN m/m) and ``daf``.
+    """
+    kinds = PLANE_MOMENTS if "theta" in static.columns else MOMENTS
+    out = []
+    for _, s, t in scenario_pairs(static, total):
+        moments = _columns(kinds, s)
+        cols = [c for c, _ in moments.values()]
+        sc, tc = to_cube(s, cols), to_cube(t, cols)
+        for m, (c, sign) in moments.items():
+            st, tt = sign * sc.values[c][0], sign * tc.values[c]
+            theta = tc.theta
+            if over_theta:
+                st, tt, theta = st.max(axis=0)[None], tt.max(axis=1)[:, None], np.array([np.nan])
+            amp = amplification(st, tt, rel_tol)
+            n_j, n_t, n_n = tt.shape
+            rows = tc.meta.loc[tc.meta.index.repeat(n_t * n_n)].reset_index(drop=True)
+            out.append(rows.assign(
+                moment=m,
+                theta=np.tile(np.repeat(theta, n_n), n_j),
+                x=np.tile(tc.x, n_j * n_t),
+                y=np.tile(tc.y, n_j * n_t),
+                static=np.tile(sign * st.ravel(), n_j),
+                total=sign * tt.ravel(),
+                daf=amp.daf.ravel(),
+            ))
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+
+
+def critical_orientations(
+    planes: pd.DataFrame, by: list[str] | None = None
+) -> pd.DataFrame:
+    """The critical orientations S1, S2 (sagging m_n), H1, H2 (hogging m_n), T1, T2 (m_nt).
+
+    Parameters
+    ----------
+    planes : DataFrame
+        Plane rows of one or more static jobs (or design planes: ``mn_max`` ... per node, theta).
+    by : list of str, optional
+        Columns identifying one analysis (default: the match keys and ``job_id`` present).
+
+    Returns
+    -------
+    DataFrame
+        ``by`` columns, ``label``, ``moment``, ``theta`` (deg), ``x``, ``y`` (m), ``value``
+        (signed kN m/m).
+    """
+    by = by if by is not None else _present((*MATCH_KEYS, "job_id"), planes)
+    rows = []
+    for key, group in planes.groupby(by, dropna=False, sort=True, observed=True):
+        cube = to_cube(group, [c for c, _ in PLANE_MOMENTS.values()], job_col=None)
+        mags = {m: sign * cube.values[c][0] for m, (c, sign) in PLANE_MOMENTS.items()}
+        for label, m, ti, ni in critical_points(mags, cube.theta):
+            rows.append({**dict(zip(by, key, strict=True)), "label": label, "moment": m,
+                         "theta": cube.theta[ti], "x": cube.x[ni], "y": cube.y[ni],
+                         "value": PLANE_MOMENTS[m][1] * mags[m][ti, ni]})
+    return pd.DataFrame(rows)
+
+
+# --- statistics over seeds ---------------------------------------------------------------------
+
+
+def _boot_counts(n: int, n_boot: int, seed: int) -> np.ndarray:
+    """(n_boot, n) resampling counts, one bootstrap sample of size n a row; seeded by (seed, n)."""
+    rng = np.random.default_rng([seed, n])
+    return rng.multinomial(n, np.full(n, 1.0 / n), size=n_boot)
+
+
+def _block_stats(
+    v: np.ndarray, n_boot: int, seed: int, level: float, chunk: int = 2048
+) -> dict[str, np.ndarray]:
+    """Statistics of each row of ``v`` (G, n): all groups of one sample size, vectorised."""
+    g, n = v.shape
+    q = np.percentile(v, [5.0, 50.0, 95.0], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        std = v.std(axis=1, ddof=1) if n > 1 else np.full(g, np.nan)
+    ci = np.full((2, g), np.nan)
+    if n > 1:
+        counts = _boot_counts(n, n_boot, seed).T / n
+        tails = [(1.0 - level) / 2.0, (1.0 + level) / 2.0]
+        for start in range(0, g, chunk):
+            means = v[start : start + chunk] @ counts
+            ci[:, start : start + chunk] = np.quantile(means, tails, axis=1)
+    return {"n": np.full(g, n), "mean": v.mean(axis=1), "std": std, "p5": q[0], "p50": q[1],
+            "p95": q[2], "ci_low": ci[0], "ci_high": ci[1]}
+
+
+def grouped_statistics(
+    values: np.ndarray, codes: np.ndarray, n_groups: int, n_boot: int = N_BOOT,
+    seed: int = BOOT_SEED, level: float = LEVEL,
+) -> dict[str, np.ndarray]:
+    """Statistics of ``values`` per group code (0..n_groups-1); non-finite values are dropped.
+
+    Returns
+    -------
+    dict of ndarray (n_groups,)
+        ``n``, ``mean``, ``std`` (ddof=1), ``p5``, ``p50``, ``p95``, ``ci_low``, ``ci_high``
+        (bootstrap percentile CI of the mean), ``char_normal`` (mean + 1.645 std).
+    """
+    keep = np.isfinite(values)
+    values, codes = np.asarray(values, float)[keep], np.asarray(codes)[keep]
+    order = np.argsort(codes, kind="stable")
+    values, codes = values[order], codes[order]
+    sizes = np.bincount(codes, minlength=n_groups)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    out = {k: np.full(n_groups, np.nan) for k in
+           ("mean", "std", "p5", "p50", "p95", "ci_low", "ci_high")}
+    out["n"] = np.zeros(n_groups, dtype=int)
+    for n in np.unique(sizes[sizes > 0]):
+        groups = np.flatnonzero(sizes == n)
+        block = _block_stats(values[starts[groups, None] + np.arange(n)], n_boot, seed, level)
+        for k, v in block.items():
+            out[k][groups] = v
+    out["char_normal"] = out["mean"] + NORMAL_95 * out["std"]
+    return out
+
+
+def bootstrap_mean_ci(
+    sample: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED, level: float = LEVEL
+) -> tuple[float, float]:
+    """Bootstrap percentile confidence interval of the mean of a 1-D sample (NaN if n < 2)."""
+    stats = grouped_statistics(np.asarray(sample, float), np.zeros(len(sample), int), 1,
+                               n_boot, seed, level)
+    return float(stats["ci_low"][0]), float(stats["ci_high"][0])
+
+
+def seed_statistics(
+    frame: pd.DataFrame, values: list[str], by: list[str], n_boot: int = N_BOOT,
+    seed: int = BOOT_SEED, level: float = LEVEL,
+) -> pd.DataFrame:
+    """Statistics over the rows of each group (the seeds of a scenario), one row per quantity.
+
+    Parameters
+    ----------
+    frame : DataFrame
+    values : list of str
+        Columns to summarise (NaN values are left out of their group's sample).
+    by : list of str
+        Grouping columns (NaN is a group of its own).
+
+    Returns
+    -------
+    DataFrame
+        ``by`` columns, ``quantity`` and the columns of :func:`grouped_statistics`.
+    """
+    codes = frame.groupby(by, dropna=False, sort=True, observed=True).ngroup().to_numpy()
+    groups, first = np.unique(codes, return_index=True)
+    keys = frame[by].iloc[first].reset_index(drop=True)
+    out = []
+    for col in values:
+        st = grouped_statistics(frame[col].to_numpy(float), codes, len(groups), n_boot, seed,
+                                level)
+        out.append(keys.assign(quantity=col, **st))
+    return pd.concat(out, ignore_index=True)
+
+
+# --- design moments ---------------------------------------------------------------------------
+
+
+def _aggregate(frame: pd.DataFrame, by: list[str], upper: list[str], lower: list[str],
+               quantile: float | None) -> pd.DataFrame:
+    """Over the rows of each group: max (or ``quantile``) of ``upper``, min (or 1 - q) of lower."""
+    g = frame.groupby(by, dropna=False, sort=True, observed=True)
+    if quantile is None:
+        return pd.concat([g[upper].max(), g[lower].min()], axis=1).reset_index()
+    return pd.concat([g[upper].quantile(quantile), g[lower].quantile(1.0 - quantile)],
+                     axis=1).reset_index()
+
+
+def wood_armer_bound(env: pd.DataFrame) -> pd.DataFrame:
+    """Conservative Wood-Armer design moments from per-node envelopes (kN m/m).
+
+    The stored envelopes are not simultaneous, so Wood-Armer cannot be applied exactly. In every
+    branch of Wood-Armer, bottom m_x* <= max(m_x + |m_xy|, 0) at each instant (the corrected
+    branch adds |m_xy^2 / m_y| < |m_xy|), hence ``mx_bottom = max(0, mx_max + max|m_xy|)``,
+    ``mx_top = min(0, mx_min - max|m_xy|)`` and likewise for y bound the exact envelopes of
+    :func:`campaign.physics.planes.wood_armer_envelopes`; they equal them for proportional
+    loading without a branch change.
+    """
+    a = np.maximum(env["mxy_max"], -env["mxy_min"])
+    return pd.DataFrame({
+        "wa_mx_bottom": np.maximum(0.0, env["mx_max"] + a),
+        "wa_my_bottom": np.maximum(0.0, env["my_max"] + a),
+        "wa_mx_top": np.minimum(0.0, env["mx_min"] - a),
+        "wa_my_top": np.minimum(0.0, env["my_min"] - a),
+    }, index=env.index)
+
+
+def design_planes(total_planes: pd.DataFrame, quantile: float | None = None) -> pd.DataFrame:
+    """Per scenario, node and theta: total m_n, m_nt envelopes over seeds (or a quantile).
+
+    ``quantile`` q: the q-quantile over seeds of the maxima and the (1 - q)-quantile of minima.
+    """
+    by = [*_present(SCENARIO_KEYS, total_planes), "x", "y", "theta"]
+    return _aggregate(total_planes, by, ["mn_max", "mnt_max"], ["mn_min", "mnt_min"], quantile)
+
+
+def design_moments(
+    total_env: pd.DataFrame, total_planes: pd.DataFrame | None = None,
+    quantile: float | None = None,
+) -> pd.DataFrame:
+    """Per scenario and node: design envelopes of the total moments over seeds (kN m/m).
+
+    Columns ``mx_max`` ... ``mxy_min`` (envelope over seeds, or the ``quantile`` as in
+    :func:`design_planes`), ``wa_mx_bottom``, ``wa_my_bottom`` (>= 0), ``wa_mx_top``,
+    ``wa_my_top`` (<= 0): :func:`wood_armer_bound` per seed, then over seeds; with planes also
+    ``mn_max``/``mn_min``/``mnt_abs`` over theta and the ``*_theta`` (deg) where they occur.
+    """
+    by = [*_present(SCENARIO_KEYS, total_env), "x", "y"]
+    env = pd.concat([total_env, wood_armer_bound(total_env)], axis=1)
+    upper = ["mx_max", "my_max", "mxy_max", "wa_mx_bottom", "wa_my_bottom"]
+    lower = ["mx_min", "my_min", "mxy_min", "wa_mx_top", "wa_my_top"]
+    design = _aggregate(env, by, upper, lower, quantile)
+    if total_planes is None or total_planes.empty:
+        return design
+    dp = design_planes(total_planes, quantile)
+    dp["mnt_abs"] = np.maximum(dp["mnt_max"], -dp["mnt_min"])
+    g = dp.groupby(by, dropna=False, sort=True, observed=True)
+    for col, pick in (("mn_max", "idxmax"), ("mn_min", "idxmin"), ("mnt_abs", "idxmax")):
+        at = dp.loc[getattr(g[col], pick)(), [*by, col, "theta"]]
+        design = design.merge(at.rename(columns={"theta": f"{col}_theta"}), on=by, how="left")
+    return design
+
+
+# --- the stats/ tables of a store -------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class StatsTables:
+    """The ``stats/`` tables of a store.
+
+    Attributes
+    ----------
+    factors : per total job: :func:`job_factors`.
+    summary : :func:`seed_statistics` of ``FACTOR_VALUES`` per scenario, moment and theta.
+    node_summary : statistics of the DAF at every node per scenario and moment type (envelope
+        types, and plane types over theta).
+    critical : :func:`critical_orientations` of each static job.
+    design : :func:`design_moments` per scenario (``design_quantile``: None = envelope).
+    design_critical : :func:`critical_orientations` of the design planes per scenario.
+    key : str
+        Hash of the finished job ids and the parameters these tables were computed from.
+    """
+
+    factors: pd.DataFrame
+    summary: pd.DataFrame
+    node_summary: pd.DataFrame
+    critical: pd.DataFrame
+    design: pd.DataFrame
+    design_critical: pd.DataFrame
+    key: str
+
+
+def _table_names() -> list[str]:
+    """Names of the DataFrame fields of :class:`StatsTables`."""
+    return [f.name for f in fields(StatsTables) if f.name != "key"]
+
+
+def _as_store(store: Store | str | os.PathLike[str]) -> Store:
+    """An opened store."""
+    return store if isinstance(store, Store) else open_store(store)
+
+
+def stats_key(store: Store, **params: Any) -> str:
+    """Hash of the store's finished job ids and the statistics parameters."""
+    text = json.dumps({"format": STATS_FORMAT, "done": sorted(store.done_ids()), **params},
+                      sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _read_scenario(store: Store, ids: list[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Envelope and plane rows of some jobs."""
+    flt = [("job_id", "in", ids)]
+    return store.envelopes(filters=flt), store.planes(filters=flt)
+
+
+def _scenario_tables(st: Store, base_id: str, ids: list[str], p: dict[str, Any]) -> dict:
+    """Factors, node DAF and design rows of one scenario (its static job and total jobs)."""
+    s_env, s_pl = _read_scenario(st, [base_id])
+    t_env, t_pl = _read_scenario(st, ids)
+    tol, q = p["rel_tol"], p["design_quantile"]
+    tables = {
+        "factors": job_factors(s_env, t_env, s_pl, t_pl, tol),
+        "nodes": node_daf(s_env, t_env, tol),
+        "design": design_moments(t_env, t_pl, q),
+    }
+    if not s_pl.empty:
+        dp = design_planes(t_pl, q)
+        tables["nodes"] = pd.concat([tables["nodes"], node_daf(s_pl, t_pl, tol, over_theta=True)],
+                                    ignore_index=True)
+        tables["design_critical"] = critical_orientations(dp, _present(SCENARIO_KEYS, dp))
+    return tables
+
+
+def compute_stats(
+    store: Store | str | os.PathLike[str], rel_tol: float = DAF_REL_TOL,
+    n_boot: int = N_BOOT, seed: int = BOOT_SEED,
+    design_quantile: float | None = None, write: bool = True,
+) -> StatsTables:
+    """Compute the statistics of a store's finished jobs, scenario by scenario.
+
+    Parameters
+    ----------
+    store : Store or path
+    rel_tol : float
+        DAF guard (see module docstring).
+    n_boot, seed : int
+        Bootstrap resamples and seed.
+    design_quantile : float, optional
+        Design moments as this quantile over seeds instead of the envelope over seeds.
+    write : bool
+        Write the tables to ``<store>/stats/`` (atomically, the manifest last).
+    """
+    st = _as_store(store)
+    params = {"rel_tol": rel_tol, "n_boot": n_boot, "seed": seed,
+              "design_quantile": design_quantile}
+    key = stats_key(st, **params)
+    jobs = st.jobs()
+    done = jobs[jobs["job_id"].isin(st.done_ids())] if not jobs.empty else jobs
+    parts: dict[str, list[pd.DataFrame]] = {}
+    if not done.empty:
+        static, total = split_kinds(done)
+        for _, base, rows in scenario_pairs(static, total):
+            tables = _scenario_tables(st, base["job_id"].iloc[0], list(rows["job_id"]), params)
+            for name, frame in tables.items():
+                parts.setdefault(name, []).append(frame)
+        s_pl = st.planes(filters=[("job_id", "in", list(static["job_id"]))])
+        if not s_pl.empty:
+            parts["critical"] = [critical_orientations(s_pl)]
+    cat = {k: pd.concat(v, ignore_index=True) for k, v in parts.items()}
+    factors = cat.get("factors", pd.DataFrame())
+    scen = _present(SCENARIO_KEYS, factors)
+    empty = pd.DataFrame()
+    tables = StatsTables(
+        factors=factors,
+        summary=seed_statistics(factors, list(FACTOR_VALUES), [*scen, "moment", "theta"],
+                                n_boot, seed) if not factors.empty else empty,
+        node_summary=seed_statistics(cat["nodes"], ["daf"], [*scen, "moment", "x", "y"], n_boot,
+                                     seed) if "nodes" in cat else empty,
+        critical=cat.get("critical", empty),
+        design=cat.get("design", empty),
+        design_critical=cat.get("design_critical", empty),
+        key=key,
+    )
+    if write:
+        save_stats(st, tables, params)
+    return tables
+
+
+def _atomic_write(dest: Path, data: bytes | pd.DataFrame) -> None:
+    """Write ``dest`` via a temporary file in its directory and ``os.replace``."""
+    tmp = dest.with_name(f".{dest.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
+    try:
+        if isinstance(data, pd.DataFrame):
+            data.to_parquet(tmp, index=False)
+        else:
+            tmp.write_bytes(data)
+        os.replace(tmp, dest)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def save_stats(store: Store, tables: StatsTables, params: dict[str, Any]) -> Path:
+    """Write ``<store>/stats/<table>.parquet`` and, last, ``manifest.json``."""
+    directory = store.root / STATS_DIR
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / "manifest.json").unlink(missing_ok=True)
+    for name in _table_names():
+        _atomic_write(directory / f"{name}.parquet", getattr(tables, name))
+    manifest = {"format": STATS_FORMAT, "key": tables.key, "params": params}
+    _atomic_write(directory / "manifest.json", json.dumps(manifest, indent=1).encode())
+    return directory
+
+
+def _manifest(store: Store) -> dict[str, Any] | None:
+    """The stats manifest, or None."""
+    path = store.root / STATS_DIR / "manifest.json"
+    return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
+
+
+def stats_current(store: Store | str | os.PathLike[str]) -> bool:
+    """True when ``stats/`` holds the statistics of the store's present finished jobs."""
+    st = _as_store(store)
+    man = _manifest(st)
+    return man is not None and man.get("key") == stats_key(st, **man.get("params", {}))
+
+
+def load_stats(store: Store | str | os.PathLike[str], **params: Any) -> StatsTables:
+    """The store's statistics: read from ``stats/`` if current, else recomputed and written.
+
+    Parameters
+    ----------
+    store : Store or path
+    **params
+        Parameters of :func:`compute_stats` (default: those of the stored tables, else the
+        defaults); stored tables of other parameters or other finished jobs are recomputed.
+    """
+    st = _as_store(store)
+    man = _manifest(st)
+    stored = man.get("params", {}) if man and not params else {}
+    chosen = {**_defaults(), **stored, **params}
+    if man is not None and man.get("key") == stats_key(st, **chosen):
+        directory = st.root / STATS_DIR
+        frames = {n: pd.read_parquet(directory / f"{n}.parquet") for n in _table_names()}
+        return StatsTables(**frames, key=man["key"])
+    return compute_stats(st, **chosen)
+
+
+def _defaults() -> dict[str, Any]:
+    """Default parameters of :func:`compute_stats`."""
+    return {"rel_tol": DAF_REL_TOL, "n_boot": N_BOOT, "seed": BOOT_SEED,
+            "design_quantile": None}

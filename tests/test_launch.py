@@ -1,0 +1,192 @@
+"""Launching campaigns end to end with the real engine on small configs.
+
+Round-off tolerance used when two runs are compared: the engine is reproducible only to
+round-off between processes (its eigen-solution and BLAS reductions are not bit-for-bit
+reproducible across processes and thread counts; measured differences are ~1e-11 kN m/m on the
+node envelopes and ~2e-9 kN m/m on the plane envelopes). A seeding or bookkeeping error changes
+values by whole percents (the roads differ), so RTOL = 1e-9, ATOL = 1e-6 kN m/m separates the two
+by many orders of magnitude.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from typer.testing import CliRunner
+
+from campaign import api
+from campaign import engine as real_engine
+from campaign.cli import app
+from campaign.physics.params import PlateParams, SolverParams, TruckParams
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
+SMOKE = CONFIGS / "smoke.yaml"
+RTOL, ATOL = 1e-9, 1e-6
+KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
+
+
+def _table(store: Path, table: str) -> pd.DataFrame:
+    """A store table with its rows in a canonical order."""
+    df = pd.read_parquet(store / table)
+    df["kind"] = df["kind"].astype(str)
+    return df.sort_values(KEYS[table], ignore_index=True)
+
+
+def _assert_same_store(a: Path, b: Path) -> None:
+    """Same jobs, same rows, same values (to round-off), no duplicated row."""
+    ja, jb = api.open_store(a).jobs(), api.open_store(b).jobs()
+    assert sorted(ja["job_id"]) == sorted(jb["job_id"]) and (ja["status"] == "done").all()
+    assert ja["job_id"].is_unique
+    for table, keys in KEYS.items():
+        ta, tb = _table(a, table), _table(b, table)
+        assert not ta.duplicated(keys).any() and not tb.duplicated(keys).any()
+        pd.testing.assert_frame_equal(ta, tb, check_exact=False, rtol=RTOL, atol=ATOL)
+
+
+def test_launch_resume_and_query(tmp_path):
+    store = tmp_path / "smoke"
+    first = api.launch(SMOKE, jobs=1, store=store, progress=False)
+    assert (first.planned, first.skipped, first.done, first.failed) == (3, 0, 3, 0)
+    before = _table(store, "envelopes")
+    again = api.launch(SMOKE, jobs=1, store=store, progress=False)
+    assert (again.planned, again.skipped, again.done) == (3, 3, 0)
+    pd.testing.assert_frame_equal(_table(store, "envelopes"), before)
+    # The query of the README, as written: one path, static and total rows, 6 x 6 mesh.
+    df = pd.read_parquet(f"{store}/envelopes", filters=[("path", "==", "2")])
+    assert len(df) == 3 * 7 * 7 and set(df["path"]) == {"2"}
+    assert sorted(df.groupby("seed").size().index) == [-1, 0, 1]
+    total = df[df["kind"] == "total"].sort_values(["seed", "x", "y"])
+    assert total["speed"].eq(20.0).all()
+    # Two seeds, two roads: their envelopes differ.
+    by_seed = [g["mx_max"].to_numpy() for _, g in total.groupby("seed")]
+    assert not np.allclose(by_seed[0], by_seed[1], rtol=1e-6)
+
+
+def test_jobs_1_and_jobs_2_give_the_same_store(tmp_path):
+    one = api.launch(SMOKE, jobs=1, seeds=4, store=tmp_path / "one", progress=False)
+    two = api.launch(SMOKE, jobs=2, seeds=4, store=tmp_path / "two", progress=False)
+    assert one.done == two.done == 5
+    _assert_same_store(tmp_path / "one", tmp_path / "two")
+
+
+def test_more_seeds_extend_the_store_and_status_counts(tmp_path):
+    store = tmp_path / "s"
+    api.launch(SMOKE, jobs=1, seeds=1, store=store, progress=False)
+    result = CliRunner().invoke(app, ["status", str(store)])
+    assert result.exit_code == 0
+    lines = result.stdout.splitlines()
+    assert "remaining" in lines[1] and lines[-1] == "planned 3, done 2, failed 0, remaining 1"
+    grown = api.launch(SMOKE, jobs=1, seeds=3, store=store, progress=False)
+    assert (grown.skipped, grown.done) == (2, 2)
+    assert api.open_store(store).status()["remaining"].sum() == 0
+
+
+def test_static_rows_match_the_engine_for_the_study_path_2(tmp_path):
+    summary = api.launch(CONFIGS / "nine_scenarios.yaml", jobs=2, seeds=1,
+                         store=tmp_path / "nine", progress=False)
+    assert (summary.planned, summary.done) == (3 + 9, 12)
+    stored = pd.read_parquet(tmp_path / "nine" / "envelopes",
+                             filters=[("kind", "==", "static"), ("path", "==", "2")])
+    expected = real_engine.static_envelopes(
+        real_engine.build_model(PlateParams(), TruckParams(), SolverParams()), 0.0
+    ).nodes_frame()
+    stored = stored.sort_values(["x", "y"], ignore_index=True)
+    expected = expected.sort_values(["x", "y"], ignore_index=True)
+    assert len(stored) == 19 * 19
+    pd.testing.assert_frame_equal(stored[list(expected.columns)], expected, check_exact=False,
+                                  rtol=RTOL, atol=ATOL)
+    planes = pd.read_parquet(tmp_path / "nine" / "planes", filters=[("kind", "==", "total")])
+    assert len(planes) == 9 * 19 * 19 * 180 and planes["theta"].between(0, 179).all()
+
+
+def test_changed_config_is_refused_unless_new_store(tmp_path):
+    store = tmp_path / "s"
+    api.launch(SMOKE, jobs=1, seeds=1, store=store, progress=False)
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(SMOKE.read_text().replace("approach: 20.0", "approach: 25.0"))
+    before = sorted(p.name for p in (store / "jobs").iterdir())
+    result = CliRunner().invoke(app, ["launch", str(changed), "--store", str(store), "-q"])
+    assert result.exit_code == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and "--new-store" in result.stderr
+    assert sorted(p.name for p in (store / "jobs").iterdir()) == before
+    result = CliRunner().invoke(app, ["launch", str(changed), "--store", str(store), "-q",
+                                      "--seeds", "1", "--new-store"])
+    assert result.exit_code == 0, result.output
+    # The static job does not depend on the road, so only the crossing is a new job.
+    after = {r["job_id"]: r["kind"] for r in api.open_store(store).records()}
+    assert sorted(after.values()) == ["static", "total"]
+    assert [f"{j}.json" for j, k in after.items() if k == "total"][0] not in before
+
+
+def test_a_failing_job_sets_exit_status_1_and_is_retried(tmp_path, monkeypatch):
+    calls = []
+    crossing = real_engine.crossing_envelopes
+
+    def fails_first(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise FloatingPointError("diverged")
+        return crossing(*args, **kwargs)
+
+    monkeypatch.setattr(real_engine, "crossing_envelopes", fails_first)
+    store = tmp_path / "s"
+    result = CliRunner().invoke(app, ["launch", str(SMOKE), "--store", str(store), "-j", "1", "-q"])
+    assert result.exit_code == 1
+    assert "1 failed" in result.stdout and "FloatingPointError: diverged" in result.stderr
+    jobs = api.open_store(store).jobs()
+    assert jobs["status"].value_counts().to_dict() == {"done": 2, "failed": 1}
+    monkeypatch.setattr(real_engine, "crossing_envelopes", crossing)
+    result = CliRunner().invoke(app, ["launch", str(SMOKE), "--store", str(store), "-j", "1", "-q"])
+    assert result.exit_code == 0 and "2 already done, 1 done now" in result.stdout
+    assert not _table(store, "envelopes").duplicated(KEYS["envelopes"]).any()
+
+
+def _launch_cmd(store: Path, seeds: int) -> list[str]:
+    return [sys.executable, "-m", "campaign.cli", "launch", str(SMOKE), "--store", str(store),
+            "--seeds", str(seeds), "--jobs", "2", "--quiet"]
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_killed_launch_resumes_to_the_same_store(tmp_path):
+    seeds = 24
+    killed, reference = tmp_path / "killed", tmp_path / "reference"
+    proc = subprocess.Popen(_launch_cmd(killed, seeds), start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(list((killed / "jobs").glob("*.json"))) >= 2:
+            break
+        time.sleep(0.005)
+    assert proc.poll() is None, "the launch ended before it could be killed: raise `seeds`"
+    os.killpg(proc.pid, signal.SIGKILL)  # the launcher and its workers
+    proc.wait(timeout=30)
+    for _ in range(200):
+        if not _group_alive(proc.pid):
+            break
+        time.sleep(0.05)
+    assert not _group_alive(proc.pid)
+    n_done = len(list((killed / "jobs").glob("*.json")))
+    assert 2 <= n_done < seeds + 1  # really interrupted
+    rerun = subprocess.run(_launch_cmd(killed, seeds), capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    assert f"{n_done} already done" in rerun.stdout
+    full = subprocess.run(_launch_cmd(reference, seeds), capture_output=True, text=True,
+                          timeout=300)
+    assert full.returncode == 0, full.stderr
+    _assert_same_store(killed, reference)
+    assert not (killed / ".tmp").exists()
+    assert np.isfinite(_table(killed, "planes")["mn_max"]).all()
