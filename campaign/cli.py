@@ -6,13 +6,17 @@ stderr, nothing written).
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Annotated, NoReturn
 
 import typer
 
 from campaign import api
-from campaign.config import CampaignError
+from campaign.bench import format_bench, run_bench
+from campaign.config import CampaignError, validate_config
+from campaign.simulate import STUDY_PATHS, envelope_frames, format_summary
+from campaign.simulate import simulate as run_simulation
 
 app = typer.Typer(
     name="campaign",
@@ -84,6 +88,102 @@ def status(
     typer.echo(table.to_string(index=False))
     totals = table[["planned", "done", "failed", "remaining"]].sum()
     typer.echo(", ".join(f"{k} {v}" for k, v in totals.items()))
+
+
+def _path_offset(path: str) -> float:
+    """A study path label ('1', '2', '3') or an offset from the bridge centreline (m)."""
+    if path in STUDY_PATHS:
+        return STUDY_PATHS[path]
+    try:
+        return float(path)
+    except ValueError:
+        raise CampaignError(
+            f"--path: {path!r} is neither a study path (1, 2, 3) nor an offset in m"
+        ) from None
+
+
+def _simulation_params(path: str, speed: float, mesh: int, road_class: str, method: str,
+                       dt: float, tolerance: float, nu: float):
+    """Validate the simulate options through the campaign schema (one-line errors)."""
+    offset = _path_offset(path)
+    try:
+        return offset, validate_config({
+        "name": "simulate",
+        "bridge": {"type": "plate", "n_x": mesh, "n_y": mesh, "nu": nu},
+        "road": {"road_class": road_class},
+        "solver": {"method": method, "dt": dt, "tolerance": tolerance},
+        "grid": {"paths": {"p": offset}, "speeds": [speed]},
+        })
+    except CampaignError as exc:
+        message = str(exc)
+        for key, option in _SIMULATE_OPTIONS.items():
+            message = message.replace(key, option)
+        raise CampaignError(message) from None
+
+
+_SIMULATE_OPTIONS = {
+    "grid.speeds[0]": "--speed", "grid.paths.p": "--path", "road.road_class": "--road-class",
+    "solver.method": "--solver", "solver.dt": "--dt", "solver.tolerance": "--tolerance",
+    "bridge.n_x": "--mesh", "bridge.n_y": "--mesh", "bridge.nu": "--nu",
+}
+
+
+@app.command()
+def simulate(
+    path: Annotated[str, typer.Option(help="Study path 1, 2 or 3, or a vehicle-centreline "
+                                           "offset from the bridge centreline (m).")] = "2",
+    speed: Annotated[float, typer.Option(help="Vehicle speed (m/s).")] = 20.0,
+    static: Annotated[bool, typer.Option("--static", help="Static analysis only.")] = False,
+    seed: Annotated[int, typer.Option(help="Seed of the random road (numpy default_rng).")] = 0,
+    road_class: Annotated[str, typer.Option(help="ISO 8608 class A..H, or 'smooth'.")] = "A",
+    solver: Annotated[str, typer.Option(help="'modal' (fast) or 'uncoupled' (the study's "
+                                             "iteration on the full FE model).")] = "modal",
+    dt: Annotated[float, typer.Option(help="Time step (s).")] = 0.002,
+    tolerance: Annotated[float, typer.Option(help="Uncoupled iteration tolerance (fraction "
+                                                  "of the max deflection).")] = 0.02,
+    mesh: Annotated[int, typer.Option(help="Elements along each side of the deck.")] = 18,
+    nu: Annotated[float, typer.Option(help="Poisson's ratio of the slab.")] = 0.2,
+    out: Annotated[Path | None, typer.Option(help="Write the per-node envelopes (static and "
+                                                  "total, kN m/m) to this Parquet file.")] = None,
+    planes_out: Annotated[Path | None, typer.Option(help="Write the per-plane envelopes to "
+                                                         "this Parquet file.")] = None,
+) -> None:
+    """One crossing of the study's truck: largest moments, DAF and FDAF, and the time taken."""
+    try:
+        offset, cfg = _simulation_params(path, speed, mesh, road_class, solver, dt, tolerance, nu)
+        for target in (out, planes_out):
+            if target is not None and not target.parent.exists():
+                raise CampaignError(f"--out: folder {target.parent} does not exist")
+    except CampaignError as exc:
+        _fail(exc)
+    sim = run_simulation(
+        offset, None if static else speed, seed, cfg.bridge_params(), cfg.truck_params(),
+        cfg.road_params(), cfg.solver_params(),
+    )
+    typer.echo(f"path offset {offset:g} m, " + ("static" if static else f"{speed:g} m/s, "
+               f"road class {road_class}, seed {seed}, solver {solver}"))
+    typer.echo(format_summary(sim))
+    nodes, planes = envelope_frames(sim)
+    for frame, target in ((nodes, out), (planes, planes_out)):
+        if target is not None:
+            frame.to_parquet(target, index=False)
+            typer.echo(f"wrote {target}")
+
+
+@app.command()
+def bench(
+    repeat: Annotated[int, typer.Option(help="Timed runs of each case (after a warm-up).")] = 5,
+    reference: Annotated[bool, typer.Option(help="Also time the study's uncoupled solver and "
+                                                 "check the fast solver against it.")] = True,
+    growth: Annotated[bool, typer.Option(help="Also time crossings versus mesh size and "
+                                              "speed.")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
+) -> None:
+    """Time the engine: set-up, static case, plate and beam crossings, both solvers."""
+    if repeat < 1:
+        _fail(CampaignError("--repeat: must be >= 1"))
+    result = run_bench(repeat=repeat, reference=reference, growth=growth)
+    typer.echo(json.dumps(result, indent=2) if as_json else format_bench(result))
 
 
 if __name__ == "__main__":

@@ -161,7 +161,8 @@ class GridConfig(BaseModel):
     paths : dict[str, float]
         Path label -> transverse offset of the vehicle centreline from the bridge centreline (m),
         towards the edge y = 0 the truck is nearer to: the centreline runs at
-        y = width/2 - offset. Study: '1': 1.5, '2': 0.0, '3': 3.0.
+        y = width/2 - offset. Study: '1': 1.5, '2': 0.0, '3': 3.0. Every wheel (at
+        +/- ``vehicle.half_track``) must be on the deck; a beam has no width and ignores offsets.
     speeds : list[float]
         Vehicle speeds (m/s), > 0. Study: 15, 20, 25.
     road_class : list[str], optional

@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 from joblib import Parallel, delayed
+from threadpoolctl import threadpool_limits
 from tqdm.auto import tqdm
 
 from campaign import engine as _engine
@@ -253,14 +254,10 @@ def run_job(job: Job, engine: Engine) -> JobResult:
     started, t0 = _now(), time.perf_counter()
     build_s, envelopes, info = 0.0, None, {}
     try:
-        model, build_s = _model(engine.build_model, job)
-        if job.kind == STATIC:
-            envelopes = engine.static_envelopes(model, job.path_offset)
-        else:
-            envelopes, crossing = engine.crossing_envelopes(
-                model, job.path_offset, job.speed, job.road, job.rng()
-            )
-            info = _plain(dataclasses.asdict(crossing))
+        # One BLAS thread in every mode, so results are bit-identical whatever --jobs is
+        # (multi-threaded reductions may round differently); the matrices are small anyway.
+        with threadpool_limits(limits=1):
+            envelopes, info, build_s = _analyse(job, engine)
         reason = _failure(envelopes, info, job.solver)
     except Exception as exc:  # a job's failure is data, the campaign goes on
         reason = _one_line(f"{type(exc).__name__}: {exc}")
@@ -276,6 +273,20 @@ def run_job(job: Job, engine: Engine) -> JobResult:
         finished=_now(),
         worker=os.getpid(),
     )
+
+
+def _analyse(job: Job, engine: Engine) -> tuple[Envelopes, dict[str, Any], float]:
+    """The job's envelopes, crossing facts and model build time (s)."""
+    info: dict[str, Any] = {}
+    model, build_s = _model(engine.build_model, job)
+    if job.kind == STATIC:
+        envelopes = engine.static_envelopes(model, job.path_offset)
+    else:
+        envelopes, crossing = engine.crossing_envelopes(
+            model, job.path_offset, job.speed, job.road, job.rng()
+        )
+        info = _plain(dataclasses.asdict(crossing))
+    return envelopes, info, build_s
 
 
 def _failure(envelopes: Envelopes, info: dict[str, Any], solver: SolverParams) -> str:

@@ -205,7 +205,8 @@ def daf_box_figure(factors: pd.DataFrame, quantity: str, code_factor: float) -> 
         groups = f[f["moment"] == m].groupby(cols, dropna=False, sort=True, observed=True)
         data = [g[quantity].dropna().to_numpy() for _, g in groups]
         labels = [_scenario_label(g.iloc[0], cols) for _, g in groups]
-        ax.boxplot(data, tick_labels=labels)
+        ax.boxplot(data)
+        ax.set_xticks(np.arange(1, len(labels) + 1), labels)
         ax.axhline(code_factor, color="r", ls="--", label=f"code factor {code_factor:g}")
         ax.set(title=LABELS[m], ylabel=QUANTITY_NAMES[quantity], xlabel="/".join(cols))
         ax.tick_params(axis="x", labelrotation=90, labelsize=7)
@@ -284,53 +285,67 @@ def _title(scen: dict, cols: list[str]) -> str:
                      else f"class {scen[c]}{unit[c]}" for c in cols)
 
 
-def _figures(st: Store, stats: StatsTables, code_factor: float) -> list[tuple[str, str, Figure]]:
-    """(file name, caption, figure) of every figure of the report."""
+def _map_figures(st: Store, stats: StatsTables) -> list[tuple[str, str, Figure]]:
+    """Contour maps: static envelopes per path, total and design envelopes at the map speed."""
+    design = stats.design
+    if "y" not in design or design["y"].nunique() < 2:
+        return []
+    keys, show = _keys(design), _varying(design)
     figs = []
     static_env = st.envelopes(filters=[("kind", "==", "static")])
-    design, factors = stats.design, stats.factors
-    deck = "y" in design and design["y"].nunique() > 1
-    keys, show = _keys(design), _varying(design)
-    if deck:
-        for scen, g in _scenario_frames(static_env, [k for k in ("path", "damping_ratio")
-                                                     if k in static_env]):
-            name = f"static_{_slug(scen)}.png"
-            figs.append((name, "Static envelopes over the deck", contour_figure(
-                g, f"Static envelopes (kN m/m), {_title(scen, ['path'])}")))
-        speeds = design["speed"].unique()
-        v_map = speeds[np.argmin(np.abs(speeds - STUDY_SPEED))]
-        n_seeds = factors.groupby(keys, dropna=False, observed=True)["seed"].nunique().max()
-        for scen, g in _scenario_frames(design[design["speed"] == v_map], keys):
-            label = _title(scen, show)
-            figs.append((f"total_{_slug(scen)}.png", "Total envelopes over the deck",
-                         contour_figure(g, f"Total envelopes over {n_seeds} seeds (kN m/m), "
-                                           f"{label}")))
-            figs.append((f"design_{_slug(scen)}.png", "Wood-Armer design moments (bound)",
-                         contour_figure(g, f"Wood-Armer design moments, conservative bound from "
-                                           f"envelopes over {n_seeds} seeds, {label}",
-                                        DESIGN_PANELS)))
-    if "mn_sag" in set(factors["moment"]):
-        path_keys = [k for k in keys if k != "speed"]
-        for scen, g in _scenario_frames(factors, path_keys):
-            crit = stats.critical[stats.critical["path"] == scen["path"]]
-            figs.append((f"theta_{_slug(scen)}.png", "Max/Min m_n and m_nt versus θ (Fig. 10)",
-                         theta_figure(g, crit, "Deck extremes vs plane orientation, "
-                                      + _title(scen, [c for c in show if c != "speed"]))))
-            sg = stats.summary.merge(pd.DataFrame([scen]), on=path_keys)
-            figs.append((f"fdaf_theta_{_slug(scen)}.png", "FDAF versus plane orientation",
-                         fdaf_theta_figure(sg, "FDAF of m_n, m_nt vs θ (mean, 95 % CI), "
-                                           + _title(scen, ["path"]), code_factor)))
-    for q in QUANTITY_NAMES:
-        figs.append((f"box_{q}.png", f"{QUANTITY_NAMES[q]} distributions over seeds",
-                     daf_box_figure(factors, q, code_factor)))
-        figs.append((f"speed_{q}.png", f"{QUANTITY_NAMES[q]} versus speed",
+    bridge_keys = [k for k in ("path", "damping_ratio") if k in static_env]
+    for scen, g in _scenario_frames(static_env, bridge_keys):
+        figs.append((f"static_{_slug(scen, show)}.png", "Static envelopes over the deck",
+                     contour_figure(g, f"Static envelopes (kN m/m), {_title(scen, ['path'])}")))
+    speeds = design["speed"].unique()
+    v_map = speeds[np.argmin(np.abs(speeds - STUDY_SPEED))]
+    n_seeds = stats.factors.groupby(keys, dropna=False, observed=True)["seed"].nunique().max()
+    for scen, g in _scenario_frames(design[design["speed"] == v_map], keys):
+        label, slug = _title(scen, show), _slug(scen, show)
+        figs.append((f"total_{slug}.png", "Total envelopes over the deck", contour_figure(
+            g, f"Total envelopes over {n_seeds} seeds (kN m/m), {label}")))
+        figs.append((f"design_{slug}.png", "Wood-Armer design moments (bound)", contour_figure(
+            g, f"Wood-Armer design moments, conservative bound from envelopes over {n_seeds} "
+               f"seeds, {label}", DESIGN_PANELS)))
+    return figs
+
+
+def _plane_figures(stats: StatsTables, code_factor: float) -> list[tuple[str, str, Figure]]:
+    """Per path: Max/Min m_n, m_nt versus theta (Fig. 10) and FDAF versus theta."""
+    factors = stats.factors
+    if "mn_sag" not in set(factors["moment"]):
+        return []
+    show = _varying(factors)
+    path_keys = [k for k in _keys(factors) if k != "speed"]
+    no_speed = [c for c in show if c != "speed"]
+    figs = []
+    for scen, g in _scenario_frames(factors, path_keys):
+        crit = stats.critical[stats.critical["path"] == scen["path"]]
+        slug = _slug(scen, show)
+        figs.append((f"theta_{slug}.png", "Max/Min m_n and m_nt versus θ (Fig. 10)", theta_figure(
+            g, crit, "Deck extremes vs plane orientation, " + _title(scen, no_speed))))
+        sg = stats.summary.merge(pd.DataFrame([scen]), on=path_keys)
+        figs.append((f"fdaf_theta_{slug}.png", "FDAF versus plane orientation", fdaf_theta_figure(
+            sg, "FDAF of m_n, m_nt vs θ (mean, 95 % CI), " + _title(scen, no_speed),
+            code_factor)))
+    return figs
+
+
+def _figures(st: Store, stats: StatsTables, code_factor: float) -> list[tuple[str, str, Figure]]:
+    """(file name, caption, figure) of every figure of the report."""
+    figs = _map_figures(st, stats) + _plane_figures(stats, code_factor)
+    for q, name in QUANTITY_NAMES.items():
+        figs.append((f"box_{q}.png", f"{name} distributions over seeds",
+                     daf_box_figure(stats.factors, q, code_factor)))
+        figs.append((f"speed_{q}.png", f"{name} versus speed",
                      daf_speed_figure(stats.summary, q, code_factor)))
     return figs
 
 
-def _slug(scen: dict) -> str:
-    """File-name part for a scenario."""
-    text = "_".join(f"{v:g}" if isinstance(v, float) else str(v) for v in scen.values())
+def _slug(scen: dict, cols: list[str]) -> str:
+    """File-name part for a scenario: its values of ``cols`` (the keys that vary)."""
+    vals = [scen[c] for c in cols if c in scen]
+    text = "_".join(f"{v:g}" if isinstance(v, float) else str(v) for v in vals)
     return "".join(ch if ch.isalnum() or ch in "._-" else "-" for ch in text)
 
 

@@ -44,7 +44,7 @@ import json
 import os
 import uuid
 from collections.abc import Iterator
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -330,19 +330,14 @@ def _factor_rows(
 
 def _point_rows(
     cube: Cube, label: str, point: tuple[int, int], static: np.ndarray, total: np.ndarray,
-    sign: float,
+    sign: float, rel_tol: float,
 ) -> pd.DataFrame:
     """Rows of a critical point: its static value is the reference (fdaf, daf_ref at the point)."""
     ti, ni = point
-    amp = amplification(static[ti : ti + 1], total[:, ti : ti + 1])
-    ref = static[ti, ni]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        amp = Amplification(
-            static_max=np.array([ref]), static_arg=np.array([ni]),
-            total_max=amp.total_max, total_arg=amp.total_arg,
-            fdaf=amp.total_max / ref, daf_ref=total[:, ti : ti + 1, ni] / ref,
-            daf=amp.daf, daf_max=amp.daf_max, daf_arg=amp.daf_arg,
-        )
+    amp = amplification(static[ti : ti + 1], total[:, ti : ti + 1], rel_tol)
+    ref = static[ti, ni] if static[ti, ni] > 0.0 else np.nan
+    amp = replace(amp, static_max=np.array([ref]), static_arg=np.array([ni]),
+                  fdaf=amp.total_max / ref, daf_ref=total[:, ti : ti + 1, ni] / ref)
     return _factor_rows(cube, label, cube.theta[ti : ti + 1], amp, sign)
 
 
@@ -371,7 +366,7 @@ def _scenario_factors(
         out.append(_factor_rows(tc, m, np.array([np.nan]), amp, sign))
     points = critical_points({m: v[0] for m, v in mags.items()}, sc.theta)
     for label, m, ti, ni in points:
-        out.append(_point_rows(tc, label, (ti, ni), *mags[m], planes[m][1]))
+        out.append(_point_rows(tc, label, (ti, ni), *mags[m], planes[m][1], rel_tol))
     return out
 
 

@@ -114,6 +114,8 @@ class Store:
         ------
         StoreError
         """
+        if self.root.exists() and not self.root.is_dir():
+            raise StoreError(f"{self.root} is a file, not a store directory")
         if self.exists():
             old = self.meta()
             if old.get("config_hash") != meta["config_hash"]:

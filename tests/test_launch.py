@@ -1,11 +1,8 @@
 """Launching campaigns end to end with the real engine on small configs.
 
-Round-off tolerance used when two runs are compared: the engine is reproducible only to
-round-off between processes (its eigen-solution and BLAS reductions are not bit-for-bit
-reproducible across processes and thread counts; measured differences are ~1e-11 kN m/m on the
-node envelopes and ~2e-9 kN m/m on the plane envelopes). A seeding or bookkeeping error changes
-values by whole percents (the roads differ), so RTOL = 1e-9, ATOL = 1e-6 kN m/m separates the two
-by many orders of magnitude.
+Two runs of the same config are compared exactly: a job's result is a pure function of its
+parameters and seed (fixed ARPACK start vector, one BLAS thread per job), identical across runs,
+processes and --jobs values.
 """
 
 from __future__ import annotations
@@ -19,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 from typer.testing import CliRunner
 
 from campaign import api
@@ -28,7 +26,6 @@ from campaign.physics.params import PlateParams, SolverParams, TruckParams
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SMOKE = CONFIGS / "smoke.yaml"
-RTOL, ATOL = 1e-9, 1e-6
 KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
 
 
@@ -40,14 +37,14 @@ def _table(store: Path, table: str) -> pd.DataFrame:
 
 
 def _assert_same_store(a: Path, b: Path) -> None:
-    """Same jobs, same rows, same values (to round-off), no duplicated row."""
+    """Same jobs, same rows, bit-identical values, no duplicated row."""
     ja, jb = api.open_store(a).jobs(), api.open_store(b).jobs()
     assert sorted(ja["job_id"]) == sorted(jb["job_id"]) and (ja["status"] == "done").all()
     assert ja["job_id"].is_unique
     for table, keys in KEYS.items():
         ta, tb = _table(a, table), _table(b, table)
         assert not ta.duplicated(keys).any() and not tb.duplicated(keys).any()
-        pd.testing.assert_frame_equal(ta, tb, check_exact=False, rtol=RTOL, atol=ATOL)
+        pd.testing.assert_frame_equal(ta, tb, check_exact=True)
 
 
 def test_launch_resume_and_query(tmp_path):
@@ -88,20 +85,26 @@ def test_more_seeds_extend_the_store_and_status_counts(tmp_path):
     assert api.open_store(store).status()["remaining"].sum() == 0
 
 
+def test_status_of_a_missing_store_is_a_one_line_error(tmp_path):
+    result = CliRunner().invoke(app, ["status", str(tmp_path / "nowhere")])
+    assert result.exit_code == 2 and len(result.stderr.strip().splitlines()) == 1
+    assert "not a campaign store" in result.stderr and not (tmp_path / "nowhere").exists()
+
+
 def test_static_rows_match_the_engine_for_the_study_path_2(tmp_path):
     summary = api.launch(CONFIGS / "nine_scenarios.yaml", jobs=2, seeds=1,
                          store=tmp_path / "nine", progress=False)
     assert (summary.planned, summary.done) == (3 + 9, 12)
     stored = pd.read_parquet(tmp_path / "nine" / "envelopes",
                              filters=[("kind", "==", "static"), ("path", "==", "2")])
-    expected = real_engine.static_envelopes(
-        real_engine.build_model(PlateParams(), TruckParams(), SolverParams()), 0.0
-    ).nodes_frame()
+    with threadpool_limits(limits=1):  # as the jobs run: bit-identical
+        expected = real_engine.static_envelopes(
+            real_engine.build_model(PlateParams(), TruckParams(), SolverParams()), 0.0
+        ).nodes_frame()
     stored = stored.sort_values(["x", "y"], ignore_index=True)
     expected = expected.sort_values(["x", "y"], ignore_index=True)
     assert len(stored) == 19 * 19
-    pd.testing.assert_frame_equal(stored[list(expected.columns)], expected, check_exact=False,
-                                  rtol=RTOL, atol=ATOL)
+    pd.testing.assert_frame_equal(stored[list(expected.columns)], expected, check_exact=True)
     planes = pd.read_parquet(tmp_path / "nine" / "planes", filters=[("kind", "==", "total")])
     assert len(planes) == 9 * 19 * 19 * 180 and planes["theta"].between(0, 179).all()
 

@@ -90,7 +90,9 @@ def modes(bridge: Bridge, n_modes: int | None = None) -> Modes:
     count = n if n_modes is None else min(n_modes, n)
     if count < n // 4:
         # Lanczos in shift-invert mode about 0: the lowest modes of a large sparse model.
-        lam, phi = spla.eigsh(bridge.K, k=count, M=bridge.M, sigma=0.0, which="LM")
+        # A fixed start vector makes ARPACK, and so every result downstream, reproducible.
+        start = np.linspace(1.0, 2.0, n)
+        lam, phi = spla.eigsh(bridge.K, k=count, M=bridge.M, sigma=0.0, which="LM", v0=start)
         order = np.argsort(lam)
         lam, phi = lam[order], phi[:, order]
         # eigsh returns M-orthonormal vectors; normalise again against round-off.
