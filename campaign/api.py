@@ -1,15 +1,23 @@
 """Python API of the campaign layer: ``launch`` a campaign into a store, ``open_store`` to read it.
 
 Data flows config -> jobs -> engine -> store: this module ties them together and is what the
-CLI calls.
+CLI calls. A launch validates everything it can before writing anything (config, counts,
+backend choice, whether the directory can hold this campaign), then holds the store's lock for
+the whole run: a second launch on the same store is refused with :class:`StoreLockedError`. If
+the store cannot be written (unwritable path, full disk), the launch stops with a one-line
+:class:`StoreWriteError`; what was stored before stays, and a rerun resumes.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
+import re
+import shutil
 import subprocess
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -17,6 +25,7 @@ from typing import Any
 
 import campaign
 from campaign.config import (
+    SCHEDULER_PATTERN,
     CampaignConfig,
     ConfigError,
     canonical_config,
@@ -24,10 +33,15 @@ from campaign.config import (
     load_config,
     validate_config,
 )
-from campaign.jobs import Job, JobResult, expand_jobs, run_jobs
-from campaign.store import Store, open_store
+from campaign.jobs import Backend, Job, JobResult, LocalBackend, expand_jobs, run_jobs
+from campaign.store import Store, StoreError, open_store
 
-__all__ = ["LaunchSummary", "launch", "open_store", "code_version"]
+__all__ = ["LaunchSummary", "StoreWriteError", "launch", "open_store", "code_version"]
+BACKENDS = ("local", "dask")
+
+
+class StoreWriteError(StoreError):
+    """The store could not be written (unwritable path, full disk); the launch stopped."""
 
 
 @dataclass(frozen=True)
@@ -80,6 +94,8 @@ def launch(
     store: str | os.PathLike[str] | None = None,
     new_store: bool = False,
     progress: bool = True,
+    backend: str | None = None,
+    scheduler: str | None = None,
 ) -> LaunchSummary:
     """Run a campaign's jobs that are not done yet and store their results.
 
@@ -97,26 +113,34 @@ def launch(
         If the store holds a different campaign, delete it and start anew (else refused).
     progress : bool
         Show a progress bar on stderr.
+    backend : str, optional
+        'local' or 'dask' instead of the config's ``backend.type`` ('dask' if only
+        ``scheduler`` is given). Where jobs run never changes their results.
+    scheduler : str, optional
+        Dask scheduler address (``tcp://host:port``); 'dask' without one starts a local
+        cluster of ``jobs`` worker processes.
 
     Raises
     ------
-    ConfigError, StoreError
-        Before anything is written.
+    ConfigError, StoreError, BackendError
+        Before anything is written: invalid config, counts or backend; a directory that cannot
+        hold this campaign; another launch holding the store's lock; no Dask cluster.
+    StoreWriteError
+        The store could not be written; jobs stored before stay, a rerun resumes.
     """
     t0 = time.perf_counter()
     cfg = _as_config(config)
     _check_counts(jobs, seeds)
+    kind, address = _backend_choice(cfg, backend, scheduler)
     st = Store(store if store is not None else cfg.store_dir())
     h = config_hash(cfg)
+    st.check(h, new_store=new_store)  # read-only: refuse before creating anything
     run_seeds = cfg.seeds if seeds is None else seeds
-    target = max(run_seeds, cfg.seeds, _previous_target(st, h))
-    st.prepare(_meta(cfg, h, target), new_store=new_store)
-    st.clean()
     planned = expand_jobs(cfg, seeds=run_seeds)
-    done_before = st.done_ids()
-    todo = [j for j in planned if j.job_id not in done_before]
     version = code_version()
     failures: list[tuple[str, str]] = []
+    written: list[str] = []
+    todo: list[Job] = []
 
     def write(result: JobResult) -> None:
         record = _record(result, h, version)
@@ -125,9 +149,23 @@ def launch(
         else:
             st.write_failed(record)
             failures.append((result.job.job_id, result.reason))
+        written.append(result.job.job_id)
 
-    run_jobs(todo, write, n_jobs=jobs, progress=progress)
-    st.tidy()
+    created = not st.root.exists()
+    with _write_errors(st, written, todo), st.lock():
+        try:
+            with _backend(kind, address, jobs) as runner:  # connected before writing anything
+                target = max(run_seeds, cfg.seeds, _previous_target(st, h))
+                st.prepare(_meta(cfg, h, target), new_store=new_store)
+                st.clean()
+                done_before = st.done_ids()
+                todo += [j for j in planned if j.job_id not in done_before]
+                run_jobs(todo, write, progress=progress, backend=runner)
+            st.tidy()
+        except BaseException:
+            if created and not st.exists():  # nothing stored: leave no trace (lock held)
+                shutil.rmtree(st.root, ignore_errors=True)
+            raise
     return LaunchSummary(
         store=st.root,
         name=cfg.name,
@@ -148,6 +186,53 @@ def _as_config(config: Any) -> CampaignConfig:
     if isinstance(config, dict):
         return validate_config(config)
     return load_config(config)
+
+
+def _backend_choice(
+    cfg: CampaignConfig, backend: str | None, scheduler: str | None
+) -> tuple[str, str | None]:
+    """(backend type, scheduler address or None) from the arguments and the config."""
+    kind = backend if backend is not None else ("dask" if scheduler else cfg.backend.type)
+    if kind not in BACKENDS:
+        raise ConfigError(f"backend: must be one of {BACKENDS} (got {kind!r})")
+    if scheduler is not None:
+        if kind != "dask":
+            raise ConfigError("scheduler: only with backend 'dask'")
+        if not re.match(SCHEDULER_PATTERN, scheduler):
+            raise ConfigError(
+                f"scheduler: must be a scheduler address such as tcp://host:8786 "
+                f"(got {scheduler!r})"
+            )
+        return kind, scheduler
+    return kind, cfg.backend.scheduler if kind == "dask" else None
+
+
+@contextlib.contextmanager
+def _backend(kind: str, address: str | None, jobs: int) -> Iterator[Backend]:
+    """The backend that runs the jobs (a Dask client is connected here and closed after)."""
+    if kind == "local":
+        yield LocalBackend(jobs)
+        return
+    from campaign.dask_backend import dask_backend
+
+    with dask_backend(address, n_workers=jobs) as runner:
+        yield runner
+
+
+@contextlib.contextmanager
+def _write_errors(st: Store, written: list[str], todo: list[Job]) -> Iterator[None]:
+    """Turn an OSError of the store into a one-line :class:`StoreWriteError`."""
+    try:
+        yield
+    except OSError as exc:
+        where = f" ({exc.filename})" if exc.filename else ""
+        reason = f"{exc.strerror or type(exc).__name__}{where}"
+        if not todo:
+            raise StoreWriteError(f"{st.root}: cannot write the store: {reason}") from None
+        raise StoreWriteError(
+            f"{st.root}: writing the store failed: {reason}; {len(written)} of {len(todo)} "
+            "jobs of this launch were stored; the launch stopped, rerun it to resume"
+        ) from None
 
 
 def _check_counts(jobs: int, seeds: int | None) -> None:
@@ -222,6 +307,8 @@ def _record(result: JobResult, h: str, version: str) -> dict[str, Any]:
         **result.timings,
         "worker": result.worker,
         "n_nodes": None if result.envelopes is None else result.envelopes.n_nodes,
+        "fault": result.fault,
+        "flags": list(result.flags),
         **result.info,
         "code_version": version,
         "config_hash": h,

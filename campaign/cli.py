@@ -1,7 +1,9 @@
 """The ``campaign`` command line (typer). Thin: parse, call :mod:`campaign.api`, print.
 
-Exit status: 0 success; 1 some jobs failed; 2 invalid config, store or usage (one line on
-stderr, nothing written).
+Exit status: 0 success; 1 some jobs failed (``launch``) or the store is not consistent
+(``verify``); 2 invalid config, store, backend or usage, another launch writing the store, or a
+store that could not be written (one line on stderr; nothing written, or what was stored before
+kept for a rerun).
 """
 
 from __future__ import annotations
@@ -55,15 +57,29 @@ def launch(
         ),
     ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
+    backend: Annotated[
+        str | None,
+        typer.Option(help="Where jobs run: 'local' (joblib processes) or 'dask' (a Dask "
+                          "cluster; results are identical). Default: the config's backend."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 (implies --backend "
+                          "dask); without it, dask starts a local cluster of --jobs workers."),
+    ] = None,
 ) -> None:
     """Run the campaign's jobs that are not done yet; rerun to resume an interrupted launch.
 
+    One launch at a time writes a store: a second one on the same store is refused.
+
     Exit status: 0 all jobs done, 1 some jobs failed (reasons on stderr and in the job table),
-    2 invalid config or store (nothing written).
+    2 invalid config, store or backend, store in use by another launch (nothing written), or a
+    store that could not be written (the launch stops; rerun it to resume).
     """
     try:
         summary = api.launch(
-            config, jobs=jobs, seeds=seeds, store=store, new_store=new_store, progress=not quiet
+            config, jobs=jobs, seeds=seeds, store=store, new_store=new_store,
+            progress=not quiet, backend=backend, scheduler=scheduler,
         )
     except CampaignError as exc:
         _fail(exc)
@@ -77,17 +93,48 @@ def launch(
 def status(
     store: Annotated[Path, typer.Argument(help="Store directory (e.g. data/nine_scenarios).")],
 ) -> None:
-    """Jobs planned, done, failed and remaining, per scenario."""
+    """Jobs planned, done, failed and remaining per scenario; failures by reason, flagged jobs.
+
+    A job is 'flagged' when it is done but qualified, e.g. a wheel lost contact with the road
+    (solver.contact_loss: record).
+    """
     try:
         st = api.open_store(store)
         table = st.status()
         meta = st.meta()
+        faults = st.fault_counts()
     except CampaignError as exc:
         _fail(exc)
     typer.echo(f"campaign '{meta['name']}' (config {meta['config_hash']}, {meta['seeds']} seeds)")
     typer.echo(table.to_string(index=False))
+    for what, counts in (("failed by reason", faults["failed"]),
+                         ("flagged (done)", faults["flagged"])):
+        if counts:
+            typer.echo(f"{what}: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     totals = table[["planned", "done", "failed", "remaining"]].sum()
     typer.echo(", ".join(f"{k} {v}" for k, v in totals.items()))
+
+
+@app.command()
+def verify(
+    store: Annotated[Path, typer.Argument(help="Store directory (e.g. data/nine_scenarios).")],
+) -> None:
+    """Check that a store is consistent: every done job's files readable and complete, no data
+    file without a done job, statistics complete; list the problems otherwise.
+
+    Leftovers of an interrupted launch that no reader counts (temporary files, jobs committed
+    but not yet published) are notes, not problems: the next launch finishes them.
+
+    Exit status: 0 consistent, 1 not consistent, 2 no such store.
+    """
+    from campaign.verify import verify_store
+
+    try:
+        result = verify_store(store)
+    except CampaignError as exc:
+        _fail(exc)
+    typer.echo(str(result))
+    raise typer.Exit(0 if result.ok else 1)
 
 
 def _path_offset(path: str) -> float:
@@ -184,6 +231,43 @@ def bench(
         _fail(CampaignError("--repeat: must be >= 1"))
     result = run_bench(repeat=repeat, reference=reference, growth=growth)
     typer.echo(json.dumps(result, indent=2) if as_json else format_bench(result))
+
+
+@app.command()
+def report(
+    store: Annotated[Path, typer.Argument(help="Store directory (e.g. data/nine_scenarios).")],
+    out: Annotated[
+        Path | None,
+        typer.Option(help="Output directory for report.html, summary.csv and the PNGs "
+                          "(default <store>/report)."),
+    ] = None,
+    code_factor: Annotated[
+        float, typer.Option(help="Code dynamic amplification factor drawn on the DAF plots "
+                                 "(1.26 for the study's deck).")
+    ] = 1.26,
+) -> None:
+    """Statistics (recomputed if jobs were added), a summary table, figures and an HTML report."""
+    from campaign.report import run_report
+
+    try:
+        text = run_report(store, out_dir=out, code_factor=code_factor)
+    except CampaignError as exc:
+        _fail(exc)
+    typer.echo(text)
+
+
+@app.command()
+def sensitivity(
+    seeds: Annotated[int, typer.Option(help="Random roads per variant (same seeds for all).")] = 10,
+    speed: Annotated[float, typer.Option(help="Speed of the crossings (m/s).")] = 20.0,
+) -> None:
+    """How f1, the static maxima and the FDAF move with the parameters the study leaves open."""
+    from campaign.sensitivity import sensitivity_table
+
+    if seeds < 1 or speed <= 0:
+        _fail(CampaignError("--seeds must be >= 1 and --speed > 0"))
+    typer.echo(sensitivity_table(seeds=seeds, speed=speed).to_string(
+        index=False, float_format=lambda v: f"{v:.4g}"))
 
 
 if __name__ == "__main__":

@@ -1,13 +1,17 @@
 """Campaign configuration: YAML -> validated, frozen pydantic models -> parameter dataclasses.
 
 A campaign file has the blocks ``name``, ``bridge``, ``vehicle``, ``road``, ``solver``, ``grid``,
-``seeds``, ``root_seed``, ``static`` and ``store``. The physical blocks take exactly the fields of
-the dataclasses of :mod:`campaign.physics.params` (same names, SI units, the study's defaults), so
-that a missing block or key means "the study's value". Every model forbids unknown keys and is
-strict about types (a number given as a string is an error).
+``seeds``, ``root_seed``, ``static``, ``store`` and ``backend``. The physical blocks take exactly
+the fields of the dataclasses of :mod:`campaign.physics.params` (same names, SI units, the
+study's defaults), so that a missing block or key means "the study's value". Every model forbids
+unknown keys and is strict about types (a number given as a string is an error).
 
 Errors are raised as :class:`ConfigError` with a one-line message naming the key path, e.g.
-``grid.speeds[1]: must be > 0``.
+``grid.speeds[1]: must be > 0``. Besides types and ranges, values that make no physical sense
+together are refused (see :func:`physical_problem`): a vehicle wider than the deck, a wheel off
+the deck, a time step that does not resolve the truck's axle hop, a road band above the
+profile's Nyquist frequency, a tyre patch longer than the span, a plane step that does not
+divide 180 degrees. Non-finite numbers (``.inf``, ``.nan``) and repeated keys are refused.
 """
 
 from __future__ import annotations
@@ -38,7 +42,7 @@ from pydantic import (
 from campaign.physics.params import BeamParams, PlateParams, RoadParams, SolverParams, TruckParams
 
 ROAD_CLASSES = ("A", "B", "C", "D", "E", "F", "G", "H", "smooth")
-_MODEL_CONFIG = ConfigDict(extra="forbid", frozen=True, strict=True)
+_MODEL_CONFIG = ConfigDict(extra="forbid", frozen=True, strict=True, allow_inf_nan=False)
 _NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]*$"
 
 
@@ -143,6 +147,11 @@ Speed = Annotated[float, Field(gt=0)]
 RoadClass = Literal[ROAD_CLASSES]  # type: ignore[valid-type]
 DampingRatio = Annotated[float, Field(ge=0, lt=1)]
 STUDY_PATHS = {"1": 1.5, "2": 0.0, "3": 3.0}
+MAX_SEEDS = 100_000
+"""Most seeds a config may ask for (the planned-job list of a store grows with it)."""
+STEPS_PER_HOP_PERIOD = 5
+"""Fewest time steps per period of the truck's fastest axle hop (see :func:`dt_limit`)."""
+SCHEDULER_PATTERN = r"^(tcp|tls|ucx|ws|wss|inproc)://\S+$"
 STUDY_SPEEDS = [15.0, 20.0, 25.0]
 
 
@@ -201,6 +210,25 @@ class GridConfig(BaseModel):
         return _unique(value, "value")
 
 
+class BackendConfig(BaseModel):
+    """Where the jobs run. It changes neither the results nor the config hash.
+
+    Attributes
+    ----------
+    type : str
+        'local' (joblib worker processes on this machine, ``--jobs`` of them) or 'dask'
+        (a Dask cluster; this process receives the results and writes the store).
+    scheduler : str, optional
+        Dask scheduler address, e.g. ``tcp://10.0.0.5:8786``; without it a local Dask cluster
+        of ``--jobs`` worker processes is started. Only for type 'dask'.
+    """
+
+    model_config = _MODEL_CONFIG
+
+    type: Literal["local", "dask"] = "local"
+    scheduler: Annotated[str, Field(pattern=SCHEDULER_PATTERN)] | None = None
+
+
 class CampaignConfig(BaseModel):
     """A whole campaign: physical blocks, the grid, seeds and where to store results.
 
@@ -220,6 +248,8 @@ class CampaignConfig(BaseModel):
         Also compute the static envelope of every path (and bridge variant).
     store : str, optional
         Store directory, relative to the working directory; default ``data/<name>``.
+    backend : BackendConfig
+        Where the jobs run (not part of the config hash: results do not depend on it).
     """
 
     model_config = _MODEL_CONFIG
@@ -230,17 +260,16 @@ class CampaignConfig(BaseModel):
     road: RoadConfig = Field(default_factory=RoadConfig)  # type: ignore[valid-type]
     solver: SolverConfig = Field(default_factory=SolverConfig)  # type: ignore[valid-type]
     grid: GridConfig = Field(default_factory=GridConfig)
-    seeds: int = Field(default=100, ge=1)
+    seeds: int = Field(default=100, ge=1, le=MAX_SEEDS)
     root_seed: int = Field(default=20240601, ge=0)
     static: bool = True
     store: str | None = None
+    backend: BackendConfig = Field(default_factory=BackendConfig)
 
     @model_validator(mode="after")
     def _consistent(self) -> CampaignConfig:
         """Checks across blocks; each message starts with the key path it is about."""
-        problem = (
-            _wheels_off_deck(self) or _sweep_conflicts(self) or _band_problem(self.road)
-        )
+        problem = physical_problem(self) or _sweep_conflicts(self) or _backend_problem(self)
         if problem:
             raise ValueError(problem)
         return self
@@ -265,6 +294,29 @@ class CampaignConfig(BaseModel):
     def store_dir(self) -> Path:
         """Store directory: ``store`` or ``data/<name>`` (relative to the working directory)."""
         return Path(self.store) if self.store else Path("data") / self.name
+
+
+def physical_problem(cfg: CampaignConfig) -> str | None:
+    """Message for the first combination of values that makes no physical sense, or None."""
+    return (
+        _vehicle_wider_than_deck(cfg)
+        or _wheels_off_deck(cfg)
+        or _band_problem(cfg.road)
+        or _patch_problem(cfg)
+        or _dt_problem(cfg)
+        or _theta_problem(cfg.solver)
+    )
+
+
+def _vehicle_wider_than_deck(cfg: CampaignConfig) -> str | None:
+    """The wheel track (2 x half_track) must fit on the deck (plate only)."""
+    if cfg.bridge.type != "plate":
+        return None
+    track, width = 2.0 * cfg.vehicle.half_track, cfg.bridge.width
+    if track > width:
+        return (f"vehicle.half_track: the wheel track ({track:g} m) is wider than the deck "
+                f"(bridge.width {width:g} m)")
+    return None
 
 
 def _wheels_off_deck(cfg: CampaignConfig) -> str | None:
@@ -292,10 +344,76 @@ def _sweep_conflicts(cfg: CampaignConfig) -> str | None:
     return None
 
 
+def _backend_problem(cfg: CampaignConfig) -> str | None:
+    """A scheduler address with the local backend is a mistake (which one was meant?)."""
+    if cfg.backend.scheduler is not None and cfg.backend.type != "dask":
+        return "backend.scheduler: only for backend type 'dask'"
+    return None
+
+
 def _band_problem(road: Any) -> str | None:
-    """The road's frequency band must be non-empty."""
+    """The road's frequency band must be non-empty and below the profile's Nyquist frequency."""
     if road.n_max <= road.n_min:
         return f"road.n_max: must be > road.n_min ({road.n_min:g})"
+    nyquist = 0.5 / road.dx
+    if road.n_max >= nyquist:
+        return (f"road.dx: {road.dx:g} m samples the profile too coarsely for road.n_max "
+                f"{road.n_max:g} cycle/m: must be < 1 / (2 n_max) = {0.5 / road.n_max:.4g} m")
+    return None
+
+
+def _patch_problem(cfg: CampaignConfig) -> str | None:
+    """A tyre patch as long as the span would average the whole deck's road away."""
+    span = cfg.bridge.length
+    if cfg.road.patch_length >= span:
+        return (f"road.patch_length: {cfg.road.patch_length:g} m is not shorter than the span "
+                f"(bridge.length {span:g} m)")
+    return None
+
+
+def axle_hop_hz(truck: Any) -> float:
+    """Highest axle-hop frequency of the truck (Hz): max sqrt((K_s + K_t) / (m_axle / 2)) / 2 pi.
+
+    Per wheel: suspension and tyre springs (N/m) in parallel on half the axle mass (kg)
+    (DESIGN.md; 11.6 Hz for the study's trailer axles, Table 4).
+    """
+    axles = ("front", "drive", "trailer")
+    return max(
+        math.sqrt(
+            (getattr(truck, f"suspension_k_{a}") + getattr(truck, f"tyre_k_{a}"))
+            / (0.5 * getattr(truck, f"axle_mass_{a}"))
+        )
+        / (2.0 * math.pi)
+        for a in axles
+    )
+
+
+def dt_limit(truck: Any) -> float:
+    """Largest time step (s) that resolves the truck's fastest axle hop.
+
+    Rule: at least ``STEPS_PER_HOP_PERIOD`` (5) steps per period of the fastest axle hop, the
+    highest vehicle mode that drives the wheel forces (the bridge's first mode, 9.5 Hz, is below
+    it). Newmark's average-acceleration rule is unconditionally stable but lengthens a period by
+    about (omega dt)^2 / 12, 13 % at 5 steps per period: beyond that the wheel-force dynamics are
+    not resolved, whatever the solver. Study: 11.6 Hz, so dt <= 17 ms (its 2 ms is 43 steps).
+    """
+    return 1.0 / (STEPS_PER_HOP_PERIOD * axle_hop_hz(truck))
+
+
+def _dt_problem(cfg: CampaignConfig) -> str | None:
+    """The time step must resolve the truck's axle hop (see :func:`dt_limit`)."""
+    limit = dt_limit(cfg.vehicle)
+    if cfg.solver.dt > limit:
+        return (f"solver.dt: {cfg.solver.dt:g} s does not resolve the truck's axle hop "
+                f"({axle_hop_hz(cfg.vehicle):.3g} Hz): must be <= {limit:.3g} s "
+                f"({STEPS_PER_HOP_PERIOD} steps per period)")
+    return None
+
+
+def _theta_problem(solver: Any) -> str | None:
+    """The plane orientations must tile 0..180 degrees."""
+    if 180 % solver.theta_step_deg:
+        return f"solver.theta_step_deg: must divide 180 (got {solver.theta_step_deg})"
     return None
 
 
@@ -303,7 +421,30 @@ def _band_problem(road: Any) -> str | None:
 
 
 class _Loader(yaml.SafeLoader):
-    """Safe YAML loader that also reads ``35e9`` and ``2e-3`` as numbers (YAML 1.2 style)."""
+    """Safe YAML loader that reads ``35e9`` and ``2e-3`` as numbers (YAML 1.2 style) and
+    refuses a key repeated in one mapping (PyYAML would silently keep the last one)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        """A mapping, after checking that no key appears twice in it."""
+        seen: set = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                repeated = key in seen
+                seen.add(key)
+            except TypeError:  # an unhashable key: let PyYAML report it
+                continue
+            if repeated:
+                raise _DuplicateKey(key, key_node.start_mark)
+        return super().construct_mapping(node, deep=deep)
+
+
+class _DuplicateKey(yaml.YAMLError):
+    """A key given twice in one YAML mapping."""
+
+    def __init__(self, key: Any, mark: Any):
+        super().__init__(f"duplicate key {key!r}")
+        self.key, self.problem_mark = key, mark
 
 
 _Loader.add_implicit_resolver(
@@ -326,17 +467,42 @@ def load_config(path: str | os.PathLike[str]) -> CampaignConfig:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{path}: config file not found") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (UTF-8)") from None
     except OSError as exc:
         raise ConfigError(f"{path}: cannot read config file ({exc.strerror})") from None
+    return parse_config(text, source=str(path))
+
+
+def parse_config(text: str, source: str = "<config>") -> CampaignConfig:
+    """Validate campaign YAML text; ``source`` names it in errors about the text as a whole.
+
+    Raises
+    ------
+    ConfigError
+        Invalid YAML, a repeated key, or a schema violation (one-line message).
+    """
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.YAMLError as exc:
+    except _DuplicateKey as exc:
+        raise ConfigError(
+            f"{_short_key(exc.key)}: key given twice (line {exc.problem_mark.line + 1} of "
+            f"{source})"
+        ) from None
+    except (yaml.YAMLError, RecursionError, ValueError, TypeError) as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: invalid YAML{where}") from None
+        raise ConfigError(f"{source}: invalid YAML{where}") from None
+    if data is None:
+        raise ConfigError(f"{source}: the config is empty")
     if not isinstance(data, dict):
-        raise ConfigError(f"{path}: the top level must be a mapping of campaign keys")
+        raise ConfigError(f"{source}: the top level must be a mapping of campaign keys")
     return validate_config(data)
+
+
+def _short_key(key: Any) -> str:
+    """A mapping key as text, cut to a readable length."""
+    return _key_text(key) if isinstance(key, str) else _short(key)
 
 
 def validate_config(data: dict[str, Any]) -> CampaignConfig:
@@ -345,6 +511,8 @@ def validate_config(data: dict[str, Any]) -> CampaignConfig:
         return CampaignConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_validation_error(exc)) from None
+    except RecursionError:
+        raise ConfigError("config: nested too deeply") from None
 
 
 def format_validation_error(exc: ValidationError) -> str:
@@ -373,13 +541,22 @@ def _format_loc(loc: list[Any]) -> str:
         loc = [loc[0], *loc[2:]]
     out = ""
     for part in loc:
-        if isinstance(part, int):
+        if isinstance(part, int) and out:
             out += f"[{part}]"
         elif part == "[key]":
             out += " (key)"
         else:
-            out += f".{part}" if out else str(part)
+            text = _key_text(part)
+            out += f".{text}" if out else text
     return out
+
+
+def _key_text(key: Any) -> str:
+    """A key of a key path: as is when it is a plain word, else quoted (one line, short)."""
+    text = str(key)
+    if not re.fullmatch(r"[\w.+-]{1,40}", text):
+        text = _short(text)
+    return text
 
 
 def _problem(err: dict[str, Any]) -> str:
@@ -399,7 +576,18 @@ def _problem(err: dict[str, Any]) -> str:
         return f"must be one of {ctx['expected_tags']} (got {_short(ctx['tag'])})"
     if kind == "value_error":
         return str(ctx["error"])
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        return f"must be a mapping of keys (got {_short(err['input'])})"
+    if kind == "string_pattern_mismatch":
+        text = _PATTERN_TEXT.get(ctx["pattern"], "has a wrong form")
+        return f"{text} (got {_short(err['input'])})"
     return f"{err['msg'][0].lower()}{err['msg'][1:]} (got {_short(err['input'])})"
+
+
+_PATTERN_TEXT = {
+    SCHEDULER_PATTERN: "must be a scheduler address such as tcp://host:8786",
+    _NAME_PATTERN: "must be letters, digits, '_', '.' or '-', starting with a letter or digit",
+}
 
 
 def _short(value: Any) -> str:
@@ -455,8 +643,11 @@ def short_hash(value: Any, n_hex: int = 16) -> str:
 
 
 def canonical_config(cfg: CampaignConfig) -> dict[str, Any]:
-    """The full config (defaults filled in) as plain JSON data, sweeps and speeds sorted."""
-    data = normalise(cfg.model_dump())
+    """The full config (defaults filled in) as plain JSON data, sweeps and speeds sorted.
+
+    The ``backend`` block is left out: where the jobs run does not change their results.
+    """
+    data = normalise(cfg.model_dump(exclude={"backend"}))
     grid = data["grid"]
     for key in ("speeds", "road_class", "damping_ratio"):
         if grid[key] is not None:

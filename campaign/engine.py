@@ -24,7 +24,7 @@ from campaign.physics.interaction import (
 )
 from campaign.physics.newmark import Newmark
 from campaign.physics.params import BeamParams, PlateParams, RoadParams, SolverParams, TruckParams
-from campaign.physics.planes import plane_angles, plane_envelopes
+from campaign.physics.planes import plane_angles, plane_envelopes, wood_armer_envelopes
 from campaign.physics.plate import build_plate
 from campaign.physics.road import iso8608_profile
 from campaign.physics.vehicle_model import Vehicle
@@ -144,8 +144,10 @@ def envelopes_from_outputs(model: Model, outputs: np.ndarray) -> Envelopes:
         mn_max, mn_min, mnt_max, mnt_min = plane_envelopes(
             comps["mx"], comps["my"], comps["mxy"], model.theta_deg
         )
+        design = wood_armer_envelopes(comps["mx"], comps["my"], comps["mxy"])
     else:
         mn_max = mn_min = mnt_max = mnt_min = np.zeros((0, n_nodes))
+        design = {}
     return Envelopes(
         node_x=br.node_x,
         node_y=br.node_y,
@@ -155,6 +157,7 @@ def envelopes_from_outputs(model: Model, outputs: np.ndarray) -> Envelopes:
         mn_min=np.asarray(mn_min, dtype=float),
         mnt_max=np.asarray(mnt_max, dtype=float),
         mnt_min=np.asarray(mnt_min, dtype=float),
+        wood_armer=design,
     )
 
 

@@ -5,12 +5,13 @@ All moments in kN m/m (plate) or kN m (beam), sagging positive.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
 
 COMPONENTS = ("mx", "my", "mxy")
+WOOD_ARMER = ("mx_bottom", "my_bottom", "mx_top", "my_top")
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,6 +28,11 @@ class Envelopes:
         Plane orientations (degrees, 0..179); empty for a beam.
     mn_max, mn_min, mnt_max, mnt_min : ndarray (n_theta, n_nodes)
         Envelopes of the bending m_n and twisting m_nt moments on each plane (kN m/m).
+    wood_armer : dict[str, ndarray]
+        Envelopes over time of the Wood-Armer design moments for orthogonal x/y reinforcement:
+        'mx_bottom', 'my_bottom' (max, >= 0) and 'mx_top', 'my_top' (min, <= 0), kN m/m,
+        computed from the simultaneous m_x, m_y, m_xy of every instant (exact); empty for a
+        beam.
     """
 
     node_x: np.ndarray
@@ -37,6 +43,7 @@ class Envelopes:
     mn_min: np.ndarray
     mnt_max: np.ndarray
     mnt_min: np.ndarray
+    wood_armer: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def n_nodes(self) -> int:
@@ -44,13 +51,15 @@ class Envelopes:
         return int(self.node_x.shape[0])
 
     def nodes_frame(self) -> pd.DataFrame:
-        """One row per node: x, y (m) and ``<component>_max``/``_min`` (kN m/m)."""
+        """One row per node: x, y (m), ``<component>_max``/``_min`` and ``wa_*`` (kN m/m)."""
         cols: dict[str, np.ndarray] = {"x": self.node_x, "y": self.node_y}
         for name in COMPONENTS:
             if name in self.extremes:
                 hi, lo = self.extremes[name]
                 cols[f"{name}_max"] = hi
                 cols[f"{name}_min"] = lo
+        for name, values in self.wood_armer.items():
+            cols[f"wa_{name}"] = values
         return pd.DataFrame(cols)
 
     def planes_frame(self) -> pd.DataFrame:

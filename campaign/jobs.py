@@ -4,6 +4,19 @@ A job is one analysis: the static envelope of a path ('static'), or one crossing
 at one speed over one random road ('total'). Its identity is the hash of its canonical physical
 parameters and seed, so it does not depend on key order, job order or what else ran; its random
 generator is derived from (root seed, identity), so its results do not either.
+
+A job that fails is a result too: it carries a reason (one line) and a *fault* category, one of
+``FAULTS``: 'diverged' (the integration blew up: :class:`~campaign.physics.interaction.SolverError`,
+overflow), 'non-finite' (NaN or inf in the envelopes), 'not converged' (the uncoupled iteration
+hit ``solver.max_iterations`` in some step: its envelopes are not those of the model, so they
+are not kept), 'contact loss' (a tyre force turned negative with ``solver.contact_loss:
+error``), 'worker lost' (a distributed worker died) or 'error' (anything else). A done job may
+carry *flags*: 'contact loss' when a tyre force turned negative with ``contact_loss: record``
+(the envelopes are kept; the model's wheels cannot really pull on the road).
+
+Where jobs run is a *backend* (:class:`Backend`): :class:`LocalBackend` (joblib processes) here,
+:class:`campaign.dask_backend.DaskBackend` for a Dask cluster. Results always come back to the
+calling process, which alone writes the store.
 """
 
 from __future__ import annotations
@@ -11,12 +24,13 @@ from __future__ import annotations
 import dataclasses
 import os
 import time
+import warnings
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from functools import cached_property
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -26,6 +40,7 @@ from tqdm.auto import tqdm
 from campaign import engine as _engine
 from campaign.config import CampaignConfig, normalise, short_hash
 from campaign.envelopes import Envelopes
+from campaign.physics.interaction import SolverError
 from campaign.physics.params import BeamParams, PlateParams, RoadParams, SolverParams, TruckParams
 
 STATIC = "static"
@@ -34,6 +49,14 @@ STATIC_SEED = -1
 """Seed index recorded for static jobs (no random road)."""
 IDENTITY_SCHEMA = 1
 """Version of the identity layout; changing it changes every job id."""
+DIVERGED, NON_FINITE, NOT_CONVERGED, CONTACT_LOSS = (
+    "diverged", "non-finite", "not converged", "contact loss"
+)
+WORKER_LOST, ERROR = "worker lost", "error"
+FAULTS = (DIVERGED, NON_FINITE, NOT_CONVERGED, CONTACT_LOSS, WORKER_LOST, ERROR)
+"""Categories of failed jobs (see the module docstring)."""
+FLAGS = (CONTACT_LOSS,)
+"""Flags a done job may carry."""
 
 
 @dataclass(frozen=True)
@@ -195,6 +218,10 @@ class JobResult:
         'done' or 'failed'.
     reason : str
         Why it failed ('' when done).
+    fault : str
+        Category of the failure, one of ``FAULTS`` ('' when done).
+    flags : tuple of str
+        Of a done job: facts that qualify its results (``FLAGS``).
     envelopes : Envelopes or None
         None when failed.
     info : dict
@@ -216,6 +243,8 @@ class JobResult:
     started: str = ""
     finished: str = ""
     worker: int = 0
+    fault: str = ""
+    flags: tuple[str, ...] = ()
 
 
 _MODELS: OrderedDict[tuple, Any] = OrderedDict()
@@ -258,9 +287,9 @@ def run_job(job: Job, engine: Engine) -> JobResult:
         # (multi-threaded reductions may round differently); the matrices are small anyway.
         with threadpool_limits(limits=1):
             envelopes, info, build_s = _analyse(job, engine)
-        reason = _failure(envelopes, info, job.solver)
+        fault, reason = _failure(envelopes, info, job.solver)
     except Exception as exc:  # a job's failure is data, the campaign goes on
-        reason = _one_line(f"{type(exc).__name__}: {exc}")
+        fault, reason = exception_fault(exc), _one_line(f"{type(exc).__name__}: {exc}")
     wall_s = time.perf_counter() - t0
     return JobResult(
         job=job,
@@ -272,6 +301,8 @@ def run_job(job: Job, engine: Engine) -> JobResult:
         started=started,
         finished=_now(),
         worker=os.getpid(),
+        fault=fault,
+        flags=() if reason else _flags(info),
     )
 
 
@@ -289,15 +320,38 @@ def _analyse(job: Job, engine: Engine) -> tuple[Envelopes, dict[str, Any], float
     return envelopes, info, build_s
 
 
-def _failure(envelopes: Envelopes, info: dict[str, Any], solver: SolverParams) -> str:
-    """Reason a finished analysis counts as failed, or ''."""
+def _failure(
+    envelopes: Envelopes, info: dict[str, Any], solver: SolverParams
+) -> tuple[str, str]:
+    """(fault, reason) for a finished analysis that counts as failed, or ('', '')."""
     arrays = [a for pair in envelopes.extremes.values() for a in pair]
     arrays += [envelopes.mn_max, envelopes.mn_min, envelopes.mnt_max, envelopes.mnt_min]
     if not all(np.all(np.isfinite(a)) for a in arrays):
-        return "non-finite values (NaN or inf) in the envelopes"
+        return NON_FINITE, "non-finite values (NaN or inf) in the envelopes"
+    if info.get("converged") is False:
+        return NOT_CONVERGED, (
+            f"did not converge: the uncoupled iteration reached solver.max_iterations = "
+            f"{solver.max_iterations} without meeting solver.tolerance = {solver.tolerance:g} "
+            f"(largest iteration count used: {info.get('max_iterations_used')})"
+        )
     if info.get("contact_loss") and solver.contact_loss == "error":
-        return f"contact loss: minimum tyre force {info.get('min_tyre_force', float('nan')):.6g} N"
-    return ""
+        force = info.get("min_tyre_force", float("nan"))
+        return CONTACT_LOSS, f"contact loss: minimum tyre force {force:.6g} N"
+    return "", ""
+
+
+def exception_fault(exc: BaseException) -> str:
+    """Fault category of an exception raised by a job."""
+    if isinstance(exc, (SolverError, FloatingPointError, OverflowError)):
+        return DIVERGED
+    if isinstance(exc, _engine.ContactLossError):
+        return CONTACT_LOSS
+    return ERROR
+
+
+def _flags(info: dict[str, Any]) -> tuple[str, ...]:
+    """Flags of a done job from its crossing facts."""
+    return (CONTACT_LOSS,) if info.get("contact_loss") else ()
 
 
 def _plain(info: dict[str, Any]) -> dict[str, Any]:
@@ -311,6 +365,31 @@ def _one_line(text: str, limit: int = 500) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+class Backend(Protocol):
+    """Runs jobs somewhere and yields their results, in completion order, in this process."""
+
+    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
+        """Results of ``jobs``; closing the iterator early stops the jobs not yet run."""
+        ...
+
+
+@dataclass(frozen=True)
+class LocalBackend:
+    """joblib (loky) worker processes on this machine; ``n_jobs == 1`` is a plain loop here.
+
+    Attributes
+    ----------
+    n_jobs : int
+        Worker processes.
+    """
+
+    n_jobs: int = 2
+
+    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
+        """Results of ``jobs`` as they complete."""
+        return _results(jobs, engine, self.n_jobs)
+
+
 def run_jobs(
     jobs: list[Job],
     on_result: Callable[[JobResult], None],
@@ -318,8 +397,12 @@ def run_jobs(
     n_jobs: int = 2,
     engine: Engine | None = None,
     progress: bool = True,
+    backend: Backend | None = None,
 ) -> None:
     """Run ``jobs`` and hand each result to ``on_result`` (in this process) as it arrives.
+
+    If ``on_result`` raises (the store cannot be written), the jobs not yet run are stopped
+    and the exception propagates.
 
     Parameters
     ----------
@@ -327,21 +410,32 @@ def run_jobs(
     on_result : callable
         Called once per job, in completion order (writes the result).
     n_jobs : int
-        Worker processes (joblib/loky); 1 runs a plain loop in this process.
+        Worker processes (joblib/loky) of the default backend; 1 runs a plain loop here.
     engine : Engine, optional
         Engine functions; default :func:`current_engine` at call time.
     progress : bool
         Show a progress bar (count, rate, time left) on stderr.
+    backend : Backend, optional
+        Where to run the jobs; default ``LocalBackend(n_jobs)``.
     """
     engine = current_engine() if engine is None else engine
-    with tqdm(total=len(jobs), unit="job", disable=not progress, dynamic_ncols=True) as bar:
-        failed = 0
-        for result in _results(jobs, engine, n_jobs):
-            on_result(result)
-            failed += result.status == "failed"
-            if failed:
-                bar.set_postfix(failed=failed, refresh=False)
-            bar.update(1)
+    backend = LocalBackend(n_jobs) if backend is None else backend
+    results = backend.results(jobs, engine)
+    try:
+        with tqdm(total=len(jobs), unit="job", disable=not progress, dynamic_ncols=True) as bar:
+            failed = 0
+            for result in results:
+                on_result(result)
+                failed += result.status == "failed"
+                if failed:
+                    bar.set_postfix(failed=failed, refresh=False)
+                bar.update(1)
+    finally:
+        close = getattr(results, "close", None)
+        if close is not None:
+            with warnings.catch_warnings():  # joblib warns that it cancelled the rest: we know
+                warnings.simplefilter("ignore", UserWarning)
+                close()
 
 
 def _results(jobs: list[Job], engine: Engine, n_jobs: int) -> Iterator[JobResult]:

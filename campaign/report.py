@@ -165,7 +165,7 @@ def theta_figure(factors: pd.DataFrame, critical: pd.DataFrame, title: str) -> F
                     label=f"{kind} {name} static")
             for speed in total.columns:
                 ax.plot(*_periodic(total.index.to_numpy(), total[speed].to_numpy()), "--",
-                        label=f"{kind} {name} total, {speed:g} m/s")
+                        label=f"{kind} {name} total (all seeds), {speed:g} m/s")
         for _, c in critical[critical["moment"].isin([hi, lo])].iterrows():
             ax.plot(c["theta"], c["value"], "ro")
             ax.annotate(c["label"], (c["theta"], c["value"]), textcoords="offset points",
@@ -173,7 +173,7 @@ def theta_figure(factors: pd.DataFrame, critical: pd.DataFrame, title: str) -> F
         ax.axhline(0.0, color="0.6", lw=0.8)
         ax.set(xlabel="θ (deg)", ylabel=f"{name} (kN m/m)", xlim=(0, 360), xticks=range(0, 361, 45),
                title=f"Max/Min {name} over the deck")
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=6, framealpha=0.6)
     fig.suptitle(title)
     return fig
 
@@ -444,8 +444,19 @@ def run_report(
         written.append((name, caption, out / name))
     (out / "report.html").write_text(_html(st, stats, table, written, code_factor),
                                      encoding="utf-8")
-    return (f"{format_summary(table)}\n\nwrote {out / 'report.html'}, {out / 'summary.csv'} and "
-            f"{len(written)} figures (PNG) to {out}")
+    return (f"{format_summary(table)}\n{fault_line(st)}\n\nwrote {out / 'report.html'}, "
+            f"{out / 'summary.csv'} and {len(written)} figures (PNG) to {out}")
+
+
+def fault_line(st) -> str:
+    """One line: jobs excluded as failed (by fault) and done jobs flagged (e.g. contact loss)."""
+    counts = st.fault_counts()
+
+    def fmt(d: dict[str, int]) -> str:
+        return ", ".join(f"{k} {v}" for k, v in d.items()) or "none"
+
+    return (f"failed jobs (not in the statistics): {fmt(counts['failed'])}; "
+            f"flagged done jobs: {fmt(counts['flagged'])}")
 
 
 __all__ = [

@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 
 from campaign.store import Store, open_store
 
@@ -75,6 +76,8 @@ CRITICAL: dict[str, tuple[str, tuple[str, ...], float]] = {
     "T": ("mnt_pos", ("mnt_pos", "mnt_neg"), 45.0),
 }
 """Critical orientations: letter -> (type of point 1, candidate types of point 2, its offset)."""
+WOOD_ARMER = ("wa_mx_bottom", "wa_my_bottom", "wa_mx_top", "wa_my_top")
+"""Exact Wood-Armer envelope columns, stored by crossings that computed them."""
 SCENARIO_KEYS = ("path", "speed", "road_class", "damping_ratio")
 MATCH_KEYS = ("path", "damping_ratio")
 DAF_REL_TOL = 0.01
@@ -207,7 +210,7 @@ class Cube:
     Attributes
     ----------
     meta : DataFrame
-        One row per job (key columns, ``seed``, ``job_id``), in array order.
+        One row per job (key columns, ``seed``, ``job_id`` as present), in array order.
     theta : ndarray (T,)
         Orientations (degrees); ``[nan]`` for a table without ``theta``.
     x, y : ndarray (N,)
@@ -233,27 +236,45 @@ def to_cube(frame: pd.DataFrame, columns: list[str], job_col: str | None = "job_
     n = len(frame)
     jobs = frame[job_col].to_numpy() if job_col else np.zeros(n, dtype=int)
     job_codes, job_ids = pd.factorize(jobs, sort=True)
-    theta = frame["theta"].to_numpy(float) if "theta" in frame else np.full(n, np.nan)
+    theta = frame["theta"].to_numpy(float) if "theta" in frame else np.zeros(n)
     x, y = frame["x"].to_numpy(float), frame["y"].to_numpy(float)
-    order = np.lexsort((y, x, theta, job_codes))
-    n_j = len(job_ids)
-    n_t = max(1, len(np.unique(theta[~np.isnan(theta)])))
-    if n_j == 0 or n % (n_j * n_t):
+    n_j, n_t = len(job_ids), len(np.unique(theta))
+    counts = np.bincount(job_codes)
+    if n_j == 0 or n % (n_j * n_t) or np.any(counts != counts[0]):
         raise ValueError("every job must have the same nodes and orientations")
     shape = (n_j, n_t, n // (n_j * n_t))
-    grid = {k: v[order].reshape(shape) for k, v in (("t", theta), ("x", x), ("y", y))}
-    for k, v in grid.items():
-        if not np.allclose(v, v[:1, :1] if k != "t" else v[:1, :, :1], equal_nan=True):
+    # Fast path: rows grouped by job, every job in the order of the first (as the store writes
+    # them); sort the first job's rows by (theta, x, y) and apply that to all. Else sort all.
+    by_job = np.argsort(job_codes, kind="stable").reshape(n_j, -1)
+    first = by_job[0]
+    order = by_job[:, np.lexsort((y[first], x[first], theta[first]))].ravel()
+    if not _same_grid(theta, x, y, order, shape):
+        order = np.lexsort((y, x, theta, job_codes))
+        if not _same_grid(theta, x, y, order, shape):
             raise ValueError("every job must have the same nodes and orientations")
-    first = order.reshape(n_j, -1)[:, 0]
+    grid = {k: v[order].reshape(shape) for k, v in (("t", theta), ("x", x), ("y", y))}
+    if "theta" not in frame:
+        grid["t"] = np.full(shape, np.nan)
     meta_cols = [c for c in (*SCENARIO_KEYS, "seed", "job_id") if c in frame.columns]
     return Cube(
-        meta=frame[meta_cols].iloc[first].reset_index(drop=True),
+        meta=frame[meta_cols].iloc[order.reshape(n_j, -1)[:, 0]].reset_index(drop=True),
         theta=grid["t"][0, :, 0],
         x=grid["x"][0, 0],
         y=grid["y"][0, 0],
         values={c: frame[c].to_numpy(float)[order].reshape(shape) for c in columns},
     )
+
+
+def _same_grid(theta, x, y, order: np.ndarray, shape: tuple[int, int, int]) -> bool:
+    """True when ``order`` puts every job's rows on one (theta, node) grid, nodes in (x, y) order.
+
+    Coordinates must agree exactly (they come from one mesh).
+    """
+    t, xs, ys = (v[order].reshape(shape) for v in (theta, x, y))
+    sorted_nodes = np.all((np.diff(xs[0, 0]) > 0) | ((np.diff(xs[0, 0]) == 0)
+                                                     & (np.diff(ys[0, 0]) > 0)))
+    return bool(sorted_nodes and np.all(np.diff(t[0, :, 0]) > 0) and (t == t[:1, :, :1]).all()
+                and (xs == xs[:1, :1]).all() and (ys == ys[:1, :1]).all())
 
 
 def split_kinds(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -269,39 +290,70 @@ def _present(keys: tuple[str, ...], *frames: pd.DataFrame) -> list[str]:
 
 def scenario_pairs(
     static: pd.DataFrame, total: pd.DataFrame
-) -> Iterator[tuple[tuple, pd.DataFrame, pd.DataFrame]]:
-    """(scenario key, static rows, total rows) per scenario, in sorted scenario order.
+) -> Iterator[tuple[pd.DataFrame, pd.DataFrame]]:
+    """(static rows, total rows) per scenario (``SCENARIO_KEYS``), in sorted scenario order.
 
-    The scenario key holds the values of the ``SCENARIO_KEYS`` columns present; the static job
-    is the one with the same ``MATCH_KEYS`` (path and bridge). Scenarios without a static job are
-    skipped.
+    The static job of a scenario is the one with the same ``MATCH_KEYS`` (path and bridge).
+    Scenarios without a static job are skipped.
 
     Raises
     ------
     ValueError
         If more than one static job matches a scenario.
     """
-    scen = _present(SCENARIO_KEYS, total)
-    match = _present(MATCH_KEYS, static, total)
+    scen, match = _present(SCENARIO_KEYS, total), _present(MATCH_KEYS, static, total)
     for key, rows in total.groupby(scen, dropna=False, sort=True, observed=True):
         sel = np.ones(len(static), dtype=bool)
         for k in match:
             sel &= static[k].to_numpy() == rows[k].iloc[0]
         base = static[sel]
-        if base.empty:
-            continue
         if "job_id" in base and base["job_id"].nunique() > 1:
             where = dict(zip(scen, key, strict=True))
             raise ValueError(f"several static jobs match scenario {where}")
-        yield tuple(None if pd.isna(v) else v for v in key), base, rows
+        if not base.empty:
+            yield base, rows
+
+
+def _columns(kinds: dict[str, tuple[str, float]], frame: pd.DataFrame) -> list[str]:
+    """The columns of the moment types ``kinds`` that hold data in ``frame``."""
+    return [c for c, _ in kinds.values() if c in frame and frame[c].notna().any()]
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """One scenario as arrays: its static job and its total jobs (planes None if absent)."""
+
+    static_env: Cube
+    total_env: Cube
+    static_planes: Cube | None = None
+    total_planes: Cube | None = None
+
+
+def scenarios(
+    static_env: pd.DataFrame, total_env: pd.DataFrame,
+    static_planes: pd.DataFrame | None = None, total_planes: pd.DataFrame | None = None,
+) -> Iterator[Scenario]:
+    """Pair each scenario's total jobs with their static job (:func:`scenario_pairs`) as cubes."""
+    env_cols = _columns(MOMENTS, static_env)
+    with_planes = static_planes is not None and total_planes is not None
+    pl_cols = _columns(PLANE_MOMENTS, static_planes) if with_planes else []
+    for base, rows in scenario_pairs(static_env, total_env):
+        sc = Scenario(to_cube(base, env_cols), to_cube(rows, env_cols))
+        if pl_cols:
+            s_pl = static_planes[static_planes["job_id"].isin(base["job_id"].unique())]
+            t_pl = total_planes[total_planes["job_id"].isin(rows["job_id"].unique())]
+            sc = replace(sc, static_planes=to_cube(s_pl, pl_cols),
+                         total_planes=to_cube(t_pl, pl_cols))
+        yield sc
+
+
+def _magnitudes(static: Cube, total: Cube, kinds: dict) -> dict[str, tuple]:
+    """Moment type -> (static (T, N), total (J, T, N)) magnitudes in its sense, and the sign."""
+    return {m: (sign * static.values[c][0], sign * total.values[c], sign)
+            for m, (c, sign) in kinds.items() if c in static.values}
 
 
 # --- per-job factors and per-node DAF -----------------------------------------------------------
-
-
-def _columns(kind: dict[str, tuple[str, float]], frame: pd.DataFrame) -> dict[str, tuple]:
-    """The moment types whose column holds data."""
-    return {m: cs for m, cs in kind.items() if cs[0] in frame and frame[cs[0]].notna().any()}
 
 
 def _factor_rows(
@@ -341,33 +393,28 @@ def _point_rows(
     return _factor_rows(cube, label, cube.theta[ti : ti + 1], amp, sign)
 
 
-def _scenario_factors(
-    s_env: pd.DataFrame, t_env: pd.DataFrame, s_pl: pd.DataFrame | None,
-    t_pl: pd.DataFrame | None, rel_tol: float,
-) -> list[pd.DataFrame]:
-    """Factor rows of one scenario."""
+def _scenario_factors(sc: Scenario, rel_tol: float) -> list[pd.DataFrame]:
+    """Factor rows of one scenario: envelope types, plane types per theta and over theta, S1..T2."""
     out = []
-    moments = _columns(MOMENTS, s_env)
-    cols = [c for c, _ in moments.values()]
-    sc, tc = to_cube(s_env, cols), to_cube(t_env, cols)
-    for m, (c, sign) in moments.items():
-        amp = amplification(sign * sc.values[c][0], sign * tc.values[c], rel_tol)
-        out.append(_factor_rows(tc, m, tc.theta, amp, sign))
-    if s_pl is None or t_pl is None or s_pl.empty:
+    for m, (static, total, sign) in _magnitudes(sc.static_env, sc.total_env, MOMENTS).items():
+        amp = amplification(static, total, rel_tol)
+        out.append(_factor_rows(sc.total_env, m, sc.total_env.theta, amp, sign))
+    if sc.static_planes is None:
         return out
-    planes = _columns(PLANE_MOMENTS, s_pl)
-    cols = [c for c, _ in planes.values()]
-    sc, tc = to_cube(s_pl, cols), to_cube(t_pl, cols)
-    mags = {m: (sign * sc.values[c][0], sign * tc.values[c]) for m, (c, sign) in planes.items()}
-    for m, (static, total) in mags.items():
-        sign = planes[m][1]
+    tc = sc.total_planes
+    mags = _magnitudes(sc.static_planes, tc, PLANE_MOMENTS)
+    for m, (static, total, sign) in mags.items():
         out.append(_factor_rows(tc, m, tc.theta, amplification(static, total, rel_tol), sign))
         amp = amplification(static.max(axis=0)[None], total.max(axis=1)[:, None], rel_tol)
         out.append(_factor_rows(tc, m, np.array([np.nan]), amp, sign))
-    points = critical_points({m: v[0] for m, v in mags.items()}, sc.theta)
-    for label, m, ti, ni in points:
-        out.append(_point_rows(tc, label, (ti, ni), *mags[m], planes[m][1], rel_tol))
+    for label, m, ti, ni in critical_points({m: v[0] for m, v in mags.items()}, tc.theta):
+        out.append(_point_rows(tc, label, (ti, ni), *mags[m], rel_tol))
     return out
+
+
+def _concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """Concatenation of frames (an empty frame for none)."""
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
 
 
 def job_factors(
@@ -384,9 +431,8 @@ def job_factors(
     static_env, total_env : DataFrame
         Envelope rows (store columns) of the static and total jobs.
     static_planes, total_planes : DataFrame, optional
-        Plane rows; adds the plane moment types per theta and over theta, and the critical
-        orientations S1..T2 (rows with ``moment`` = the label, the point's static value as
-        reference).
+        Plane rows; add the plane types per theta and over theta, and the critical orientations
+        S1..T2 (``moment`` = the label; the point's static value is the reference).
     rel_tol : float
         DAF guard (see module docstring).
 
@@ -395,23 +441,33 @@ def job_factors(
     DataFrame
         Key columns, ``seed``, ``job_id``, ``moment``, ``theta`` (NaN: envelope type or max over
         theta), ``static_max``, ``static_x``, ``static_y`` (reference node), ``total_max``,
-        ``total_x``, ``total_y`` (signed kN m/m, m), ``fdaf``, ``daf_ref``, ``daf_max``,
+        ``total_x``, ``total_y`` (signed kN m/m; m), ``fdaf``, ``daf_ref``, ``daf_max``,
         ``daf_max_x``, ``daf_max_y``.
     """
-    planes = {}
-    if static_planes is not None and total_planes is not None:
-        planes = {k: (b, t) for k, b, t in scenario_pairs(static_planes, total_planes)}
+    return _concat([f for sc in scenarios(static_env, total_env, static_planes, total_planes)
+                    for f in _scenario_factors(sc, rel_tol)])
+
+
+def _node_daf(static: Cube, total: Cube, rel_tol: float, over_theta: bool) -> list[pd.DataFrame]:
+    """Long per-node DAF rows of one scenario."""
+    kinds = MOMENTS if np.isnan(total.theta).all() else PLANE_MOMENTS
     out = []
-    for key, s_env, t_env in scenario_pairs(static_env, total_env):
-        s_pl, t_pl = planes.get(key, (None, None))
-        out += _scenario_factors(s_env, t_env, s_pl, t_pl, rel_tol)
-    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+    for m, (st, tt, sign) in _magnitudes(static, total, kinds).items():
+        theta = total.theta
+        if over_theta:
+            st, tt, theta = st.max(axis=0)[None], tt.max(axis=1)[:, None], np.array([np.nan])
+        n_j, n_t, n_n = tt.shape
+        rows = total.meta.loc[total.meta.index.repeat(n_t * n_n)].reset_index(drop=True)
+        out.append(rows.assign(
+            moment=m, theta=np.tile(np.repeat(theta, n_n), n_j), x=np.tile(total.x, n_j * n_t),
+            y=np.tile(total.y, n_j * n_t), static=np.tile(sign * st.ravel(), n_j),
+            total=sign * tt.ravel(), daf=amplification(st, tt, rel_tol).daf.ravel(),
+        ))
+    return out
 
 
 def node_daf(
-    static: pd.DataFrame,
-    total: pd.DataFrame,
-    rel_tol: float = DAF_REL_TOL,
+    static: pd.DataFrame, total: pd.DataFrame, rel_tol: float = DAF_REL_TOL,
     over_theta: bool = False,
 ) -> pd.DataFrame:
     """DAF at every node of every total job, per moment type (long table).
@@ -432,40 +488,26 @@ def node_daf(
         ``total`` (signed kN m/m) and ``daf``.
     """
     kinds = PLANE_MOMENTS if "theta" in static.columns else MOMENTS
-    out = []
-    for _, s, t in scenario_pairs(static, total):
-        moments = _columns(kinds, s)
-        cols = [c for c, _ in moments.values()]
-        sc, tc = to_cube(s, cols), to_cube(t, cols)
-        for m, (c, sign) in moments.items():
-            st, tt = sign * sc.values[c][0], sign * tc.values[c]
-            theta = tc.theta
-            if over_theta:
-                st, tt, theta = st.max(axis=0)[None], tt.max(axis=1)[:, None], np.array([np.nan])
-            amp = amplification(st, tt, rel_tol)
-            n_j, n_t, n_n = tt.shape
-            rows = tc.meta.loc[tc.meta.index.repeat(n_t * n_n)].reset_index(drop=True)
-            out.append(rows.assign(
-                moment=m,
-                theta=np.tile(np.repeat(theta, n_n), n_j),
-                x=np.tile(tc.x, n_j * n_t),
-                y=np.tile(tc.y, n_j * n_t),
-                static=np.tile(sign * st.ravel(), n_j),
-                total=sign * tt.ravel(),
-                daf=amp.daf.ravel(),
-            ))
-    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
+    cols = _columns(kinds, static)
+    return _concat([f for base, rows in scenario_pairs(static, total)
+                    for f in _node_daf(to_cube(base, cols), to_cube(rows, cols), rel_tol,
+                                       over_theta)])
 
 
-def critical_orientations(
-    planes: pd.DataFrame, by: list[str] | None = None
-) -> pd.DataFrame:
+def _critical_rows(mags: dict[str, np.ndarray], cube: Cube, keys: dict) -> list[dict]:
+    """Rows of the critical orientations of one analysis (magnitudes (T, N) per plane type)."""
+    return [{**keys, "label": label, "moment": m, "theta": cube.theta[ti], "x": cube.x[ni],
+             "y": cube.y[ni], "value": PLANE_MOMENTS[m][1] * mags[m][ti, ni]}
+            for label, m, ti, ni in critical_points(mags, cube.theta)]
+
+
+def critical_orientations(planes: pd.DataFrame, by: list[str] | None = None) -> pd.DataFrame:
     """The critical orientations S1, S2 (sagging m_n), H1, H2 (hogging m_n), T1, T2 (m_nt).
 
     Parameters
     ----------
     planes : DataFrame
-        Plane rows of one or more static jobs (or design planes: ``mn_max`` ... per node, theta).
+        Plane rows of one or more static jobs, or design planes (:func:`design_planes`).
     by : list of str, optional
         Columns identifying one analysis (default: the match keys and ``job_id`` present).
 
@@ -480,11 +522,113 @@ def critical_orientations(
     for key, group in planes.groupby(by, dropna=False, sort=True, observed=True):
         cube = to_cube(group, [c for c, _ in PLANE_MOMENTS.values()], job_col=None)
         mags = {m: sign * cube.values[c][0] for m, (c, sign) in PLANE_MOMENTS.items()}
-        for label, m, ti, ni in critical_points(mags, cube.theta):
-            rows.append({**dict(zip(by, key, strict=True)), "label": label, "moment": m,
-                         "theta": cube.theta[ti], "x": cube.x[ni], "y": cube.y[ni],
-                         "value": PLANE_MOMENTS[m][1] * mags[m][ti, ni]})
+        rows += _critical_rows(mags, cube, dict(zip(by, key, strict=True)))
     return pd.DataFrame(rows)
+
+
+# --- design moments ---------------------------------------------------------------------------
+
+
+def _wa_bound(v: dict[str, Any]) -> dict[str, Any]:
+    """Wood-Armer bound (see :func:`wood_armer_bound`) from envelope arrays or columns."""
+    a = np.maximum(v["mxy_max"], -v["mxy_min"])
+    return {"wa_mx_bottom": np.maximum(0.0, v["mx_max"] + a),
+            "wa_my_bottom": np.maximum(0.0, v["my_max"] + a),
+            "wa_mx_top": np.minimum(0.0, v["mx_min"] - a),
+            "wa_my_top": np.minimum(0.0, v["my_min"] - a)}
+
+
+def wood_armer_bound(env: pd.DataFrame) -> pd.DataFrame:
+    """Conservative Wood-Armer design moments from per-node envelopes (kN m/m).
+
+    The stored envelopes are not simultaneous, so Wood-Armer cannot be applied exactly. In every
+    branch of Wood-Armer, bottom m_x* <= max(m_x + |m_xy|, 0) at each instant (the corrected
+    branch adds |m_xy^2 / m_y| < |m_xy|), hence ``wa_mx_bottom = max(0, mx_max + max|m_xy|)`` and
+    ``wa_mx_top = min(0, mx_min - max|m_xy|)``, likewise for y, bound the exact envelopes of
+    :func:`campaign.physics.planes.wood_armer_envelopes`; they equal them for proportional
+    loading without a branch change.
+    """
+    return pd.DataFrame(_wa_bound(env), index=env.index)
+
+
+def _over_seeds(v: np.ndarray, upper: bool, quantile: float | None) -> np.ndarray:
+    """Max (min) over the job axis, or the quantile q (1 - q) over it."""
+    if quantile is None:
+        return v.max(axis=0) if upper else v.min(axis=0)
+    return np.quantile(v, quantile if upper else 1.0 - quantile, axis=0)
+
+
+def _keys_of(cube: Cube) -> dict[str, Any]:
+    """Scenario key values of a cube (from its first job)."""
+    return {k: cube.meta[k].iloc[0] for k in SCENARIO_KEYS if k in cube.meta}
+
+
+def _design_planes(pl: Cube, quantile: float | None) -> pd.DataFrame:
+    """Design planes of one scenario: one row per (theta, node)."""
+    n_t, n_n = pl.theta.size, pl.x.size
+    vals = {c: _over_seeds(pl.values[c], c.endswith("max"), quantile).ravel()
+            for c, _ in PLANE_MOMENTS.values()}
+    return pd.DataFrame({**_keys_of(pl), "x": np.tile(pl.x, n_t), "y": np.tile(pl.y, n_t),
+                         "theta": np.repeat(pl.theta, n_n), **vals})
+
+
+def _design_nodes(env: Cube, pl: Cube | None, quantile: float | None) -> pd.DataFrame:
+    """Design moments of one scenario: one row per node (see :func:`design_moments`)."""
+    v = {c: env.values[c][:, 0] for c, _ in MOMENTS.values() if c in env.values}
+    if all(c in env.values for c in WOOD_ARMER):
+        v.update({c: env.values[c][:, 0] for c in WOOD_ARMER})  # exact, from the crossings
+    elif len(v) == len(MOMENTS):
+        v.update(_wa_bound(v))
+    cols = {c: _over_seeds(a, c.endswith(("max", "bottom")), quantile) for c, a in v.items()}
+    if pl is not None:
+        hi = _over_seeds(pl.values["mn_max"], True, quantile)
+        lo = _over_seeds(pl.values["mn_min"], False, quantile)
+        tw = np.maximum(_over_seeds(pl.values["mnt_max"], True, quantile),
+                        -_over_seeds(pl.values["mnt_min"], False, quantile))
+        n = np.arange(env.x.size)
+        for name, arr, at in (("mn_max", hi, hi.argmax(0)), ("mn_min", lo, lo.argmin(0)),
+                              ("mnt_abs", tw, tw.argmax(0))):
+            cols[name], cols[f"{name}_theta"] = arr[at, n], pl.theta[at]
+    return pd.DataFrame({**_keys_of(env), "x": env.x, "y": env.y, **cols})
+
+
+def _by_scenario(frame: pd.DataFrame, cols: list[str]) -> Iterator[Cube]:
+    """Cubes of the total rows of each scenario."""
+    for _, rows in frame.groupby(_present(SCENARIO_KEYS, frame), dropna=False, sort=True,
+                                 observed=True):
+        yield to_cube(rows, cols)
+
+
+def design_planes(total_planes: pd.DataFrame, quantile: float | None = None) -> pd.DataFrame:
+    """Per scenario, node and theta: total m_n, m_nt envelopes over seeds (kN m/m).
+
+    ``quantile`` q: the q-quantile over seeds of the maxima and the (1 - q)-quantile of the
+    minima instead of the envelope.
+    """
+    cols = [c for c, _ in PLANE_MOMENTS.values()]
+    return _concat([_design_planes(c, quantile) for c in _by_scenario(total_planes, cols)])
+
+
+def design_moments(
+    total_env: pd.DataFrame, total_planes: pd.DataFrame | None = None,
+    quantile: float | None = None,
+) -> pd.DataFrame:
+    """Per scenario and node: design envelopes of the total moments over seeds (kN m/m).
+
+    Columns ``mx_max`` ... ``mxy_min`` (envelope over seeds, or the ``quantile`` as in
+    :func:`design_planes`), ``wa_mx_bottom``, ``wa_my_bottom`` (>= 0), ``wa_mx_top``,
+    ``wa_my_top`` (<= 0): the exact Wood-Armer envelopes of each crossing when the table has
+    them (the engine computes them from the simultaneous moments of every instant), else
+    :func:`wood_armer_bound` per seed; then over seeds. With planes also
+    ``mn_max``, ``mn_min``, ``mnt_abs`` (largest |m_nt|) over theta and the ``*_theta`` (deg)
+    where they occur.
+    """
+    cols = _columns(MOMENTS, total_env) + [c for c in WOOD_ARMER if c in total_env.columns]
+    envs = list(_by_scenario(total_env, cols))
+    pls = [None] * len(envs)
+    if total_planes is not None and not total_planes.empty:
+        pls = list(_by_scenario(total_planes, [c for c, _ in PLANE_MOMENTS.values()]))
+    return _concat([_design_nodes(e, p, quantile) for e, p in zip(envs, pls, strict=True)])
 
 
 # --- statistics over seeds ---------------------------------------------------------------------
@@ -584,74 +728,6 @@ def seed_statistics(
     return pd.concat(out, ignore_index=True)
 
 
-# --- design moments ---------------------------------------------------------------------------
-
-
-def _aggregate(frame: pd.DataFrame, by: list[str], upper: list[str], lower: list[str],
-               quantile: float | None) -> pd.DataFrame:
-    """Over the rows of each group: max (or ``quantile``) of ``upper``, min (or 1 - q) of lower."""
-    g = frame.groupby(by, dropna=False, sort=True, observed=True)
-    if quantile is None:
-        return pd.concat([g[upper].max(), g[lower].min()], axis=1).reset_index()
-    return pd.concat([g[upper].quantile(quantile), g[lower].quantile(1.0 - quantile)],
-                     axis=1).reset_index()
-
-
-def wood_armer_bound(env: pd.DataFrame) -> pd.DataFrame:
-    """Conservative Wood-Armer design moments from per-node envelopes (kN m/m).
-
-    The stored envelopes are not simultaneous, so Wood-Armer cannot be applied exactly. In every
-    branch of Wood-Armer, bottom m_x* <= max(m_x + |m_xy|, 0) at each instant (the corrected
-    branch adds |m_xy^2 / m_y| < |m_xy|), hence ``mx_bottom = max(0, mx_max + max|m_xy|)``,
-    ``mx_top = min(0, mx_min - max|m_xy|)`` and likewise for y bound the exact envelopes of
-    :func:`campaign.physics.planes.wood_armer_envelopes`; they equal them for proportional
-    loading without a branch change.
-    """
-    a = np.maximum(env["mxy_max"], -env["mxy_min"])
-    return pd.DataFrame({
-        "wa_mx_bottom": np.maximum(0.0, env["mx_max"] + a),
-        "wa_my_bottom": np.maximum(0.0, env["my_max"] + a),
-        "wa_mx_top": np.minimum(0.0, env["mx_min"] - a),
-        "wa_my_top": np.minimum(0.0, env["my_min"] - a),
-    }, index=env.index)
-
-
-def design_planes(total_planes: pd.DataFrame, quantile: float | None = None) -> pd.DataFrame:
-    """Per scenario, node and theta: total m_n, m_nt envelopes over seeds (or a quantile).
-
-    ``quantile`` q: the q-quantile over seeds of the maxima and the (1 - q)-quantile of minima.
-    """
-    by = [*_present(SCENARIO_KEYS, total_planes), "x", "y", "theta"]
-    return _aggregate(total_planes, by, ["mn_max", "mnt_max"], ["mn_min", "mnt_min"], quantile)
-
-
-def design_moments(
-    total_env: pd.DataFrame, total_planes: pd.DataFrame | None = None,
-    quantile: float | None = None,
-) -> pd.DataFrame:
-    """Per scenario and node: design envelopes of the total moments over seeds (kN m/m).
-
-    Columns ``mx_max`` ... ``mxy_min`` (envelope over seeds, or the ``quantile`` as in
-    :func:`design_planes`), ``wa_mx_bottom``, ``wa_my_bottom`` (>= 0), ``wa_mx_top``,
-    ``wa_my_top`` (<= 0): :func:`wood_armer_bound` per seed, then over seeds; with planes also
-    ``mn_max``/``mn_min``/``mnt_abs`` over theta and the ``*_theta`` (deg) where they occur.
-    """
-    by = [*_present(SCENARIO_KEYS, total_env), "x", "y"]
-    env = pd.concat([total_env, wood_armer_bound(total_env)], axis=1)
-    upper = ["mx_max", "my_max", "mxy_max", "wa_mx_bottom", "wa_my_bottom"]
-    lower = ["mx_min", "my_min", "mxy_min", "wa_mx_top", "wa_my_top"]
-    design = _aggregate(env, by, upper, lower, quantile)
-    if total_planes is None or total_planes.empty:
-        return design
-    dp = design_planes(total_planes, quantile)
-    dp["mnt_abs"] = np.maximum(dp["mnt_max"], -dp["mnt_min"])
-    g = dp.groupby(by, dropna=False, sort=True, observed=True)
-    for col, pick in (("mn_max", "idxmax"), ("mn_min", "idxmin"), ("mnt_abs", "idxmax")):
-        at = dp.loc[getattr(g[col], pick)(), [*by, col, "theta"]]
-        design = design.merge(at.rename(columns={"theta": f"{col}_theta"}), on=by, how="left")
-    return design
-
-
 # --- the stats/ tables of a store -------------------------------------------------------------
 
 
@@ -661,15 +737,15 @@ class StatsTables:
 
     Attributes
     ----------
-    factors : per total job: :func:`job_factors`.
+    factors : per total job, :func:`job_factors`.
     summary : :func:`seed_statistics` of ``FACTOR_VALUES`` per scenario, moment and theta.
     node_summary : statistics of the DAF at every node per scenario and moment type (envelope
         types, and plane types over theta).
     critical : :func:`critical_orientations` of each static job.
-    design : :func:`design_moments` per scenario (``design_quantile``: None = envelope).
-    design_critical : :func:`critical_orientations` of the design planes per scenario.
+    design : :func:`design_moments` per scenario (``design_quantile`` None: the envelope).
+    design_critical : :func:`critical_orientations` of the design planes of each scenario.
     key : str
-        Hash of the finished job ids and the parameters these tables were computed from.
+        Hash of the finished job ids and the parameters the tables were computed from.
     """
 
     factors: pd.DataFrame
@@ -692,42 +768,91 @@ def _as_store(store: Store | str | os.PathLike[str]) -> Store:
 
 
 def stats_key(store: Store, **params: Any) -> str:
-    """Hash of the store's finished job ids and the statistics parameters."""
+    """Hash of the store's finished job ids, the statistics parameters and ``STATS_FORMAT``."""
     text = json.dumps({"format": STATS_FORMAT, "done": sorted(store.done_ids()), **params},
                       sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def _read_scenario(store: Store, ids: list[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Envelope and plane rows of some jobs."""
-    flt = [("job_id", "in", ids)]
-    return store.envelopes(filters=flt), store.planes(filters=flt)
+def _read_cube(store: Store, table: str, jobs: pd.DataFrame, kinds: dict) -> Cube | None:
+    """Cube of some jobs' rows of a table; keys from the job table (read only value columns).
+
+    Reads each job's file directly (no dataset scan, no per-row text columns): every file of
+    a table holds the same grid in the same row order, which is checked; a store whose files
+    differ falls back to the general :func:`to_cube`.
+    """
+    ids = sorted(jobs["job_id"])
+    if not ids:
+        return None
+    kind_of = dict(zip(jobs["job_id"], jobs["kind"].astype(str), strict=True))
+    grid_cols = ["x", "y", *(["theta"] if table == "planes" else [])]
+    files = [store.data_path(table, kind_of[j], j) for j in ids]
+    if not all(f.exists() for f in files):
+        return None
+    present = set(pq.read_schema(files[0]).names)
+    value_cols = [c for c, _ in kinds.values()] + [c for c in WOOD_ARMER if c in present]
+    tables = [pq.read_table(f, columns=grid_cols + value_cols) for f in files]
+    grid = {c: tables[0].column(c).to_numpy() for c in grid_cols}
+    if any(not np.array_equal(t.column(c).to_numpy(), grid[c]) for t in tables[1:]
+           for c in grid_cols):
+        frame = pd.concat([t.to_pandas().assign(job_id=j) for t, j in zip(tables, ids,
+                                                                           strict=True)])
+        cube = to_cube(frame, value_cols)
+    else:
+        theta = grid.get("theta", np.zeros(len(grid["x"])))
+        order = np.lexsort((grid["y"], grid["x"], theta))
+        n_t = len(np.unique(theta))
+        shape = (n_t, len(order) // n_t)
+        x, y, t = (v[order].reshape(shape) for v in (grid["x"], grid["y"], theta))
+        values = {c: np.stack([tb.column(c).to_numpy().astype(float)[order].reshape(shape)
+                               for tb in tables]) for c in value_cols}
+        cube = Cube(meta=pd.DataFrame({"job_id": ids}),
+                    theta=t[:, 0] if "theta" in grid else np.array([np.nan]),
+                    x=x[0], y=y[0], values=values)
+    meta_cols = [c for c in (*SCENARIO_KEYS, "seed", "job_id") if c in jobs]
+    meta = cube.meta[["job_id"]].merge(jobs[meta_cols], on="job_id", how="left")
+    return replace(cube, meta=meta)
 
 
-def _scenario_tables(st: Store, base_id: str, ids: list[str], p: dict[str, Any]) -> dict:
-    """Factors, node DAF and design rows of one scenario (its static job and total jobs)."""
-    s_env, s_pl = _read_scenario(st, [base_id])
-    t_env, t_pl = _read_scenario(st, ids)
+def _scenario_tables(st: Store, base: pd.DataFrame, rows: pd.DataFrame, p: dict) -> dict:
+    """Factors, node DAF, design rows and design critical points of one scenario."""
+    sc = Scenario(_read_cube(st, "envelopes", base, MOMENTS),
+                  _read_cube(st, "envelopes", rows, MOMENTS),
+                  _read_cube(st, "planes", base, PLANE_MOMENTS),
+                  _read_cube(st, "planes", rows, PLANE_MOMENTS))
+    if sc.static_planes is None or sc.total_planes is None:
+        sc = replace(sc, static_planes=None, total_planes=None)
     tol, q = p["rel_tol"], p["design_quantile"]
-    tables = {
-        "factors": job_factors(s_env, t_env, s_pl, t_pl, tol),
-        "nodes": node_daf(s_env, t_env, tol),
-        "design": design_moments(t_env, t_pl, q),
-    }
-    if not s_pl.empty:
-        dp = design_planes(t_pl, q)
-        tables["nodes"] = pd.concat([tables["nodes"], node_daf(s_pl, t_pl, tol, over_theta=True)],
-                                    ignore_index=True)
-        tables["design_critical"] = critical_orientations(dp, _present(SCENARIO_KEYS, dp))
+    nodes = _node_daf(sc.static_env, sc.total_env, tol, False)
+    tables = {"factors": _scenario_factors(sc, tol),
+              "design": [_design_nodes(sc.total_env, sc.total_planes, q)]}
+    if sc.total_planes is not None:
+        nodes += _node_daf(sc.static_planes, sc.total_planes, tol, True)
+        dp = sc.total_planes
+        mags = {m: sign * _over_seeds(dp.values[c], sign > 0, q)
+                for m, (c, sign) in PLANE_MOMENTS.items()}
+        tables["design_critical"] = [pd.DataFrame(_critical_rows(mags, dp, _keys_of(dp)))]
+    tables["nodes"] = nodes
     return tables
 
 
+def _static_critical(st: Store, static: pd.DataFrame) -> pd.DataFrame:
+    """Critical orientations of every static job."""
+    out = []
+    for _, job in static.iterrows():
+        cube = _read_cube(st, "planes", job.to_frame().T, PLANE_MOMENTS)
+        if cube is not None:
+            mags = {m: sign * cube.values[c][0] for m, (c, sign) in PLANE_MOMENTS.items()}
+            keys = {k: job[k] for k in (*MATCH_KEYS, "job_id") if k in job}
+            out.append(pd.DataFrame(_critical_rows(mags, cube, keys)))
+    return _concat(out)
+
+
 def compute_stats(
-    store: Store | str | os.PathLike[str], rel_tol: float = DAF_REL_TOL,
-    n_boot: int = N_BOOT, seed: int = BOOT_SEED,
-    design_quantile: float | None = None, write: bool = True,
+    store: Store | str | os.PathLike[str], rel_tol: float = DAF_REL_TOL, n_boot: int = N_BOOT,
+    seed: int = BOOT_SEED, design_quantile: float | None = None, write: bool = True,
 ) -> StatsTables:
-    """Compute the statistics of a store's finished jobs, scenario by scenario.
+    """Compute the statistics of a store's finished jobs, one scenario at a time.
 
     Parameters
     ----------
@@ -746,27 +871,22 @@ def compute_stats(
               "design_quantile": design_quantile}
     key = stats_key(st, **params)
     jobs = st.jobs()
-    done = jobs[jobs["job_id"].isin(st.done_ids())] if not jobs.empty else jobs
     parts: dict[str, list[pd.DataFrame]] = {}
-    if not done.empty:
-        static, total = split_kinds(done)
-        for _, base, rows in scenario_pairs(static, total):
-            tables = _scenario_tables(st, base["job_id"].iloc[0], list(rows["job_id"]), params)
-            for name, frame in tables.items():
-                parts.setdefault(name, []).append(frame)
-        s_pl = st.planes(filters=[("job_id", "in", list(static["job_id"]))])
-        if not s_pl.empty:
-            parts["critical"] = [critical_orientations(s_pl)]
-    cat = {k: pd.concat(v, ignore_index=True) for k, v in parts.items()}
-    factors = cat.get("factors", pd.DataFrame())
+    if not jobs.empty:
+        static, total = split_kinds(jobs[jobs["job_id"].isin(st.done_ids())])
+        for base, rows in scenario_pairs(static, total):
+            for name, frames in _scenario_tables(st, base, rows, params).items():
+                parts.setdefault(name, []).extend(frames)
+        parts["critical"] = [_static_critical(st, static)]
+    cat = {k: _concat(v) for k, v in parts.items()}
+    factors, nodes, empty = cat.get("factors", pd.DataFrame()), cat.get("nodes"), pd.DataFrame()
     scen = _present(SCENARIO_KEYS, factors)
-    empty = pd.DataFrame()
     tables = StatsTables(
         factors=factors,
         summary=seed_statistics(factors, list(FACTOR_VALUES), [*scen, "moment", "theta"],
                                 n_boot, seed) if not factors.empty else empty,
-        node_summary=seed_statistics(cat["nodes"], ["daf"], [*scen, "moment", "x", "y"], n_boot,
-                                     seed) if "nodes" in cat else empty,
+        node_summary=seed_statistics(nodes, ["daf"], [*scen, "moment", "x", "y"], n_boot, seed)
+        if nodes is not None and not nodes.empty else empty,
         critical=cat.get("critical", empty),
         design=cat.get("design", empty),
         design_critical=cat.get("design_critical", empty),
@@ -778,7 +898,7 @@ def compute_stats(
 
 
 def _atomic_write(dest: Path, data: bytes | pd.DataFrame) -> None:
-    """Write ``dest`` via a temporary file in its directory and ``os.replace``."""
+    """Write ``dest`` through a temporary file in its directory and ``os.replace``."""
     tmp = dest.with_name(f".{dest.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     try:
         if isinstance(data, pd.DataFrame):
@@ -808,6 +928,11 @@ def _manifest(store: Store) -> dict[str, Any] | None:
     return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
 
 
+def _defaults() -> dict[str, Any]:
+    """Default parameters of :func:`compute_stats`."""
+    return {"rel_tol": DAF_REL_TOL, "n_boot": N_BOOT, "seed": BOOT_SEED, "design_quantile": None}
+
+
 def stats_current(store: Store | str | os.PathLike[str]) -> bool:
     """True when ``stats/`` holds the statistics of the store's present finished jobs."""
     st = _as_store(store)
@@ -827,16 +952,9 @@ def load_stats(store: Store | str | os.PathLike[str], **params: Any) -> StatsTab
     """
     st = _as_store(store)
     man = _manifest(st)
-    stored = man.get("params", {}) if man and not params else {}
-    chosen = {**_defaults(), **stored, **params}
+    chosen = {**_defaults(), **(man.get("params", {}) if man and not params else {}), **params}
     if man is not None and man.get("key") == stats_key(st, **chosen):
         directory = st.root / STATS_DIR
         frames = {n: pd.read_parquet(directory / f"{n}.parquet") for n in _table_names()}
         return StatsTables(**frames, key=man["key"])
     return compute_stats(st, **chosen)
-
-
-def _defaults() -> dict[str, Any]:
-    """Default parameters of :func:`compute_stats`."""
-    return {"rel_tol": DAF_REL_TOL, "n_boot": N_BOOT, "seed": BOOT_SEED,
-            "design_quantile": None}

@@ -18,9 +18,9 @@ from campaign.physics.params import RoadParams
 from campaign.physics.road import (
     ROAD_CLASSES,
     RoadProfile,
+    band_line_power,
     gd_n0,
     iso8608_profile,
-    band_line_power,
     iso8608_psd,
     moving_average,
     patch_kernel,

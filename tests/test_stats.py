@@ -94,6 +94,17 @@ def test_daf_fdaf_of_a_hand_made_table():
     assert set(f["moment"]) == {"mx_sag", "mx_hog", "mxy_pos", "mxy_neg"}
 
 
+def test_row_order_does_not_matter_and_mismatched_nodes_are_refused():
+    static, total = _hand_table()
+    ref = job_factors(static, total)
+    shuffled = job_factors(static.sample(frac=1.0, random_state=1),
+                           total.sample(frac=1.0, random_state=2))
+    pd.testing.assert_frame_equal(ref, shuffled)
+    with pytest.raises(ValueError, match="same nodes"):
+        job_factors(static, total.assign(x=np.where(total["job_id"] == "b", total["x"] + 0.5,
+                                                    total["x"])))
+
+
 def test_node_daf_is_nan_not_inf_where_the_static_moment_vanishes():
     static, total = _hand_table()
     static.loc[2, "mx_max"] = 0.0  # a support node: DAF undefined
@@ -327,6 +338,16 @@ def test_stats_of_a_real_store(store):
     s = tables.summary
     assert set(s["n"]) == {3}
     assert {"S1", "S2", "H1", "H2", "T1", "T2"} <= set(tables.critical["label"])
+    # Design moments: envelopes over the seeds of the stored totals; S1 of the design planes is
+    # the largest design m_n over the deck and theta.
+    t_env = st.envelopes(filters=[("kind", "==", "total")])
+    design = tables.design
+    for speed in (15.0, 25.0):
+        d, t = design[design["speed"] == speed], t_env[t_env["speed"] == speed]
+        assert d["mx_max"].max() == t["mx_max"].max() and d["mxy_min"].min() == t["mxy_min"].min()
+        crit = tables.design_critical
+        s1 = crit[(crit["speed"] == speed) & (crit["label"] == "S1")]["value"].iloc[0]
+        assert s1 == d["mn_max"].max()
     assert (store / "stats" / "summary.parquet").is_file()
 
 

@@ -359,17 +359,15 @@ def _trapezoidal_time_varying(mc, cc, kc, fc, x0, v0, scheme: Newmark):
         axis=2,
     )
     sol = np.linalg.solve(keff, rhs)  # (n_s - 1, n, 2 n + 1)
-    p, q, g = sol[:, :, :n], sol[:, :, n : 2 * n], sol[:, :, 2 * n]
-    eye = np.eye(n)
-    trans = np.concatenate(
-        [np.concatenate([p, q], axis=2), np.concatenate([a1 * (p - eye), a1 * q - eye], axis=2)],
-        axis=1,
-    )
-    forcing = np.concatenate([g, a1 * g], axis=1)
+    pq = np.ascontiguousarray(sol[:, :, : 2 * n])
+    g = np.ascontiguousarray(sol[:, :, 2 * n])
     state = np.empty((n_s, 2 * n))
     state[0] = np.concatenate([x0, v0])
     for i in range(n_s - 1):
-        state[i + 1] = trans[i] @ state[i] + forcing[i]
+        cur = state[i]
+        new = state[i + 1]
+        new[:n] = pq[i] @ cur + g[i]
+        new[n:] = a1 * (new[:n] - cur[:n]) - cur[n:]
     return state[:, :n], state[:, n:]
 
 

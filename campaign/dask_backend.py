@@ -1,0 +1,200 @@
+"""Running a campaign's jobs on a Dask cluster (``dask.distributed``).
+
+Workers only compute. Each task is :func:`campaign.jobs.run_job` on one job; its result (the
+job's envelopes, a few MB at most) travels back to the client, the launching process, which alone
+writes the store, in completion order, exactly as with the local backend. So the store needs no
+shared file system, its lock and atomic writes stay on one machine, and the results are identical
+to a local run: a job's result depends only on its parameters and seed, and it runs with one BLAS
+thread (and at most one job at a time per worker process, whatever the worker's thread count).
+
+Set-up (every machine needs the same version of this package, installed with the ``dask``
+extra: ``pip install 'campaign[dask]'``)::
+
+    dask scheduler                                           # prints tcp://<host>:8786
+    dask worker tcp://<host>:8786 --nworkers 4 --nthreads 1  # on each machine
+    campaign launch configs/nine_scenarios.yaml --backend dask --scheduler tcp://<host>:8786
+
+Parallelism comes from worker processes (``--nworkers``); more threads per worker do not help.
+Without ``--scheduler``, ``--backend dask`` starts a local cluster of ``--jobs`` processes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import campaign
+from campaign.config import CampaignError
+from campaign.jobs import WORKER_LOST, Engine, Job, JobResult, run_job
+
+CONNECT_TIMEOUT_S = 30.0
+"""How long to try to reach the scheduler (s)."""
+WORKER_TIMEOUT_S = 60.0
+"""How long to wait for the first worker to join (s)."""
+
+_ONE_JOB_AT_A_TIME = threading.Lock()
+
+
+class BackendError(CampaignError):
+    """The Dask backend cannot be used (not installed, no scheduler, no workers, versions)."""
+
+
+def _distributed() -> Any:
+    """The ``distributed`` module, or a one-line error saying how to install it."""
+    try:
+        import distributed
+    except ImportError:
+        raise BackendError(
+            "backend: 'dask' needs dask.distributed: pip install 'campaign[dask]'"
+        ) from None
+    return distributed
+
+
+def run_job_serialised(job: Job, engine: Engine) -> JobResult:
+    """:func:`run_job`, one at a time per worker process.
+
+    ``run_job`` limits BLAS to one thread for the whole process and caches models in a plain
+    dictionary; serialising keeps both exact on a worker that runs several threads.
+    """
+    with _ONE_JOB_AT_A_TIME:
+        return run_job(job, engine)
+
+
+def _lost(job: Job, exc: BaseException) -> JobResult:
+    """A failed result for a job whose task did not return (its worker died, or it was lost)."""
+    text = " ".join(f"{type(exc).__name__}: {exc}".split())[:500]
+    return JobResult(job=job, status="failed", reason=f"worker lost: {text}", envelopes=None,
+                     fault=WORKER_LOST)
+
+
+@dataclass(frozen=True, eq=False)
+class DaskBackend:
+    """Runs jobs as tasks of a ``distributed.Client``; results come back to this process.
+
+    Attributes
+    ----------
+    client : distributed.Client
+    """
+
+    client: Any
+
+    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
+        """Results of ``jobs`` in completion order; closing the iterator cancels the rest."""
+        distributed = _distributed()
+        pending: dict[Any, tuple[Any, Job]] = {}
+        try:
+            futures = self.client.map(run_job_serialised, jobs, engine=engine, pure=False)
+            pending.update({f.key: (f, job) for f, job in zip(futures, jobs, strict=True)})
+            completed = distributed.as_completed(futures, loop=self.client.loop)
+            del futures
+            for fut in completed:
+                _, job = pending.pop(fut.key)
+                try:
+                    result = fut.result()
+                except (Exception, asyncio.CancelledError) as exc:  # the task did not return
+                    if self.client.status != "running":
+                        raise _connection_lost(exc) from None
+                    result = _lost(job, exc)  # its worker died: record it, go on
+                fut.release()
+                yield result
+        except OSError as exc:  # distributed's comm errors (this generator does no file I/O)
+            raise _connection_lost(exc) from None
+        finally:
+            if pending and self.client.status == "running":
+                self.client.cancel([f for f, _ in pending.values()])
+
+
+def _connection_lost(exc: BaseException) -> BackendError:
+    """The error for a client that lost its scheduler mid-launch."""
+    return BackendError(
+        f"scheduler: lost the connection to the cluster ({type(exc).__name__}); the jobs "
+        "stored so far stay, rerun the launch to resume"
+    )
+
+
+def _version() -> str:
+    """This package's version (run on every worker)."""
+    return campaign.__version__
+
+
+def _check_workers(client: Any, address: str) -> None:
+    """Wait for a worker, then check that every worker runs this package's version."""
+    try:
+        client.wait_for_workers(1, timeout=WORKER_TIMEOUT_S)
+    except (TimeoutError, OSError):
+        raise BackendError(
+            f"scheduler: no Dask worker joined {address} within {WORKER_TIMEOUT_S:g} s; "
+            f"start workers with `dask worker {address} --nthreads 1`"
+        ) from None
+    try:
+        versions = client.run(_version)
+    except Exception as exc:
+        raise BackendError(
+            f"scheduler: the workers of {address} cannot run campaign "
+            f"({type(exc).__name__}); install this package on every worker"
+        ) from None
+    other = {w: v for w, v in versions.items() if v != campaign.__version__}
+    if other:
+        worker, version = next(iter(other.items()))
+        raise BackendError(
+            f"scheduler: worker {worker} runs campaign {version}, this launch "
+            f"{campaign.__version__}; install the same version on every worker"
+        )
+
+
+@contextlib.contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """Keep distributed's own log (tracebacks of its reconnection attempts) off stderr."""
+    names = ["distributed", *(n for n in logging.root.manager.loggerDict
+                               if n.startswith("distributed."))]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
+
+@contextlib.contextmanager
+def dask_backend(scheduler: str | None, n_workers: int = 2) -> Iterator[DaskBackend]:
+    """A connected :class:`DaskBackend`, closed on exit.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Scheduler address (``tcp://host:port``); None starts a local cluster.
+    n_workers : int
+        Worker processes of the local cluster (one thread each).
+
+    Raises
+    ------
+    BackendError
+        dask.distributed missing, scheduler unreachable, no worker, or another version of this
+        package on a worker.
+    """
+    distributed = _distributed()
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_quiet_distributed())  # its failures become one-line errors here
+        target: Any = scheduler
+        if scheduler is None:
+            target = stack.enter_context(distributed.LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True,
+                dashboard_address=":0", silence_logs=logging.ERROR,  # any free port
+            ))
+        try:
+            client = stack.enter_context(
+                distributed.Client(target, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+            )
+        except (OSError, TimeoutError) as exc:
+            reason = " ".join(str(exc).split())[:200]
+            raise BackendError(f"scheduler: cannot connect to {scheduler} ({reason})") from None
+        _check_workers(client, scheduler or client.scheduler.address)
+        yield DaskBackend(client)

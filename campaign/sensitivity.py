@@ -1,0 +1,78 @@
+"""How much the results move with the parameters the study leaves open.
+
+For each variant of one open parameter (Poisson's ratio, the support restraint, the road's
+frequency band, class A's Gd(n0)), against the project's defaults: the first frequency, the
+static maxima of path '2', and over ``seeds`` random roads the mean total maximum m_x and the
+mean FDAF of sagging m_x for path '1' at 20 m/s (the same seeds for every variant).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pandas as pd
+
+from campaign import engine
+from campaign.physics.params import PlateParams, RoadParams, SolverParams, TruckParams
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One alternative reading of an open parameter."""
+
+    parameter: str
+    label: str
+    plate: PlateParams = PlateParams()
+    road: RoadParams = RoadParams()
+
+
+def variants() -> list[Variant]:
+    """The defaults and the alternatives reported."""
+    p, r = PlateParams(), RoadParams()
+    return [
+        Variant("default", "nu 0.2, w-only supports, band 0.011-2.83, Gd0 16e-6"),
+        Variant("nu", "0.0", plate=replace(p, nu=0.0)),
+        Variant("nu", "0.3", plate=replace(p, nu=0.3)),
+        Variant("supports", "w and w_y restrained", plate=replace(p, restrain_slope=True)),
+        Variant("road band", "0.01-10 cycle/m", road=replace(r, n_min=0.01, n_max=10.0)),
+        Variant("road band", "0.05-2.83 cycle/m", road=replace(r, n_min=0.05)),
+        Variant("Gd0 class A", "20e-6 (class midpoint)", road=replace(r, gd0_class_a=20e-6)),
+        Variant("Gd0 class A", "32e-6 (class upper bound)", road=replace(r, gd0_class_a=32e-6)),
+    ]
+
+
+def evaluate(variant: Variant, seeds: int, speed: float = 20.0,
+             solver: SolverParams = SolverParams()) -> dict:
+    """The figures of one variant (kN m/m, Hz)."""
+    model = engine.build_model(variant.plate, TruckParams(), solver)
+    static2 = engine.static_envelopes(model, 0.0)
+    static1 = engine.static_envelopes(model, 1.5)
+    s_max = static1.extremes["mx"][0].max()
+    totals = []
+    for seed in range(seeds):
+        env, _ = engine.crossing_envelopes(model, 1.5, speed, variant.road,
+                                           np.random.default_rng(seed))
+        totals.append(env.extremes["mx"][0].max())
+    totals = np.array(totals)
+    return {
+        "parameter": variant.parameter,
+        "variant": variant.label,
+        "f1_hz": float(model.system.modes.frequencies_hz[0]),
+        "static2_mx": float(static2.extremes["mx"][0].max()),
+        "static2_my": float(static2.extremes["my"][0].max()),
+        "static2_mxy": float(static2.extremes["mxy"][0].max()),
+        "total1_mx_mean": float(totals.mean()),
+        "fdaf1_mx_mean": float((totals / s_max).mean()),
+        "fdaf1_mx_sd": float((totals / s_max).std(ddof=1)) if seeds > 1 else float("nan"),
+    }
+
+
+def sensitivity_table(seeds: int = 10, speed: float = 20.0) -> pd.DataFrame:
+    """All variants, with each figure's change from the defaults (%)."""
+    rows = [evaluate(v, seeds, speed) for v in variants()]
+    frame = pd.DataFrame(rows)
+    base = frame.iloc[0]
+    for col in ("f1_hz", "static2_mx", "static2_my", "static2_mxy", "fdaf1_mx_mean"):
+        frame[f"{col}_change_%"] = 100.0 * (frame[col] / base[col] - 1.0)
+    return frame

@@ -1,0 +1,3 @@
+# only a comment, no keys
+# expect-key: empty.yaml
+# expect: is empty

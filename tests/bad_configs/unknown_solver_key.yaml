@@ -1,0 +1,6 @@
+# misspelt 'dt'
+# expect-key: solver.step
+# expect: unknown key
+name: bad
+solver:
+  step: 0.002

@@ -1,0 +1,5 @@
+# a fractional number of seeds
+# expect-key: seeds
+# expect: valid integer
+name: bad
+seeds: 2.5
