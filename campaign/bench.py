@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from campaign import engine
 from campaign.physics.beam import build_beam
@@ -101,7 +102,16 @@ def agreement(fast: engine.Model, ref: engine.Model, speed: float = 20.0,
 
 def run_bench(repeat: int = 5, reference: bool = True, growth: bool = False,
               plate: PlateParams = PlateParams(), solver: SolverParams = SolverParams()) -> dict:
-    """Run the benchmark cases; returns a JSON-ready dict of timings and agreement."""
+    """Run the benchmark cases on one core (one BLAS thread, as campaign jobs run).
+
+    Returns a JSON-ready dict of timings and agreement.
+    """
+    with threadpool_limits(limits=1):
+        return _run_bench(repeat, reference, growth, plate, solver)
+
+
+def _run_bench(repeat: int, reference: bool, growth: bool, plate: PlateParams,
+               solver: SolverParams) -> dict:
     truck, road = TruckParams(), RoadParams()
     timings: list[Timing] = []
     holder: dict[str, engine.Model] = {}

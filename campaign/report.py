@@ -20,13 +20,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from campaign.config import CampaignError
-from campaign.stats import (
-    MOMENTS,
-    PLANE_MOMENTS,
-    SCENARIO_KEYS,
-    StatsTables,
-    load_stats,
-)
+from campaign.stats import MOMENTS, PLANE_MOMENTS, SCENARIO_KEYS
+from campaign.stats_store import StatsTables, load_stats
 from campaign.store import Store, open_store
 
 CODE_FACTOR = 1.26

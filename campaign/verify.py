@@ -250,7 +250,7 @@ def _check_tmp(st: Store, records: dict[str, dict[str, Any]], out: Verification)
 
 def _check_stats(st: Store, out: Verification) -> None:
     """The statistics are complete when their manifest is there; stale ones are noted."""
-    from campaign import stats
+    from campaign import stats_store as stats
 
     directory = st.root / stats.STATS_DIR
     if not directory.is_dir():

@@ -31,7 +31,7 @@ from campaign.cli import app
 from campaign.config import validate_config
 from campaign.envelopes import Envelopes
 from campaign.physics.interaction import SolverError
-from campaign.stats import StatsTables, compute_stats
+from campaign.stats_store import StatsTables, compute_stats
 from campaign.verify import verify_store
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
@@ -92,7 +92,7 @@ if mode == "launch":
     from campaign.cli import app
     app(["launch", *args], prog_name="campaign")
 else:
-    from campaign.stats import compute_stats
+    from campaign.stats_store import compute_stats
     compute_stats(args[0])
 """
 

@@ -17,7 +17,8 @@ import yaml
 from campaign import api
 from campaign.config import CampaignError
 from campaign.report import ReportError, run_report, summary_table
-from campaign.stats import SCENARIO_KEYS, load_stats
+from campaign.stats import SCENARIO_KEYS
+from campaign.stats_store import load_stats
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
 

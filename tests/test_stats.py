@@ -17,22 +17,19 @@ import pytest
 import yaml
 
 from campaign import api
+from campaign.design import design_moments, wood_armer_bound
 from campaign.engine import build_model, crossing_response, envelopes_from_outputs
 from campaign.physics.params import PlateParams, RoadParams, SolverParams, TruckParams
 from campaign.physics.planes import plane_moments, wood_armer_envelopes
 from campaign.stats import (
     amplification,
     bootstrap_mean_ci,
-    compute_stats,
     critical_orientations,
-    design_moments,
     job_factors,
-    load_stats,
     node_daf,
     seed_statistics,
-    stats_current,
-    wood_armer_bound,
 )
+from campaign.stats_store import compute_stats, load_stats, stats_current
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
 EXACT = 1e-12  # hand-worked ratios of exactly representable inputs: round-off only
