@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 import time
 import warnings
 from collections import OrderedDict
@@ -422,7 +423,8 @@ def run_jobs(
     backend = LocalBackend(n_jobs) if backend is None else backend
     results = backend.results(jobs, engine)
     try:
-        with tqdm(total=len(jobs), unit="job", disable=not progress, dynamic_ncols=True) as bar:
+        with tqdm(total=len(jobs), unit="job", disable=not progress, dynamic_ncols=True,
+              mininterval=0.2 if sys.stderr.isatty() else 10.0) as bar:
             failed = 0
             for result in results:
                 on_result(result)
