@@ -13,10 +13,10 @@ import socket
 from pathlib import Path
 
 import dask
-import pandas as pd
 import pytest
 import yaml
 from distributed import LocalCluster
+from storecheck import assert_same_store
 from typer.testing import CliRunner
 
 from campaign import api, dask_backend
@@ -28,7 +28,6 @@ from campaign.verify import verify_store
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
 SEEDS = 4
-KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
 
 
 @pytest.fixture(scope="module")
@@ -50,17 +49,8 @@ def local_store(tmp_path_factory) -> Path:
     return store
 
 
-def _table(store: Path, table: str) -> pd.DataFrame:
-    df = pd.read_parquet(store / table)
-    df["kind"] = df["kind"].astype(str)
-    return df.sort_values(KEYS[table], ignore_index=True)
 
 
-def _assert_same_store(a: Path, b: Path) -> None:
-    ja, jb = api.open_store(a).jobs(), api.open_store(b).jobs()
-    assert sorted(ja["job_id"]) == sorted(jb["job_id"]) and (ja["status"] == "done").all()
-    for table in KEYS:
-        pd.testing.assert_frame_equal(_table(a, table), _table(b, table), check_exact=True)
 
 
 def test_dask_run_equals_the_local_run(tmp_path, cluster, local_store):
@@ -68,7 +58,7 @@ def test_dask_run_equals_the_local_run(tmp_path, cluster, local_store):
     summary = api.launch(SMOKE, seeds=SEEDS, store=store, progress=False, backend="dask",
                          scheduler=cluster.scheduler_address)
     assert (summary.done, summary.failed) == (SEEDS + 1, 0)
-    _assert_same_store(store, local_store)
+    assert_same_store(store, local_store)
     workers = {r["worker"] for r in api.open_store(store).records()}
     assert os.getpid() not in workers  # the jobs ran on the workers
     assert verify_store(store).ok
@@ -84,7 +74,7 @@ def test_cli_scheduler_option_and_resume(tmp_path, cluster, local_store):
     args[args.index("2")] = str(SEEDS)
     grown = CliRunner().invoke(app, args)
     assert grown.exit_code == 0 and "3 already done, 2 done now" in grown.stdout
-    _assert_same_store(store, local_store)
+    assert_same_store(store, local_store)
 
 
 def test_the_backend_key_changes_neither_the_hash_nor_the_jobs(tmp_path, cluster, local_store):

@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from storecheck import KEYS, read_table
 from typer.testing import CliRunner
 
 from campaign import api
@@ -36,7 +37,6 @@ from campaign.verify import verify_store
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
 SEEDS = 3  # 1 static + 3 crossings
-KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
 
 # Runs a launch or the statistics of a store, SIGKILLing itself at the n-th hit of a point.
 HARNESS = r"""
@@ -131,10 +131,6 @@ def _killed(mode: str, kill: tuple[str, int, str], args: list[str]) -> None:
     assert proc.returncode == -9, f"not killed at {kill}: {proc.returncode} {proc.stderr[-500:]}"
 
 
-def _table(store: Path, table: str) -> pd.DataFrame:
-    df = pd.read_parquet(store / table)
-    df["kind"] = df["kind"].astype(str)
-    return df.sort_values(KEYS[table], ignore_index=True)
 
 
 def _files(store: Path) -> list[str]:
@@ -148,9 +144,9 @@ def _assert_same_content(store: Path, reference: Path) -> None:
     """Same files, same rows, bit-identical values, same job statuses."""
     assert _files(store) == _files(reference)
     for table in KEYS:
-        got = _table(store, table)
+        got = read_table(store, table)
         assert not got.duplicated(KEYS[table]).any()
-        pd.testing.assert_frame_equal(got, _table(reference, table), check_exact=True)
+        pd.testing.assert_frame_equal(got, read_table(reference, table), check_exact=True)
     status = {r["job_id"]: r["status"] for r in api.open_store(store).records()}
     assert status == {r["job_id"]: r["status"] for r in api.open_store(reference).records()}
     assert not (store / ".tmp").exists()

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from storecheck import KEYS, assert_same_store, read_table
 from threadpoolctl import threadpool_limits
 from typer.testing import CliRunner
 
@@ -26,35 +27,20 @@ from campaign.physics.params import PlateParams, SolverParams, TruckParams
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 SMOKE = CONFIGS / "smoke.yaml"
-KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
 
 
-def _table(store: Path, table: str) -> pd.DataFrame:
-    """A store table with its rows in a canonical order."""
-    df = pd.read_parquet(store / table)
-    df["kind"] = df["kind"].astype(str)
-    return df.sort_values(KEYS[table], ignore_index=True)
 
 
-def _assert_same_store(a: Path, b: Path) -> None:
-    """Same jobs, same rows, bit-identical values, no duplicated row."""
-    ja, jb = api.open_store(a).jobs(), api.open_store(b).jobs()
-    assert sorted(ja["job_id"]) == sorted(jb["job_id"]) and (ja["status"] == "done").all()
-    assert ja["job_id"].is_unique
-    for table, keys in KEYS.items():
-        ta, tb = _table(a, table), _table(b, table)
-        assert not ta.duplicated(keys).any() and not tb.duplicated(keys).any()
-        pd.testing.assert_frame_equal(ta, tb, check_exact=True)
 
 
 def test_launch_resume_and_query(tmp_path):
     store = tmp_path / "smoke"
     first = api.launch(SMOKE, jobs=1, store=store, progress=False)
     assert (first.planned, first.skipped, first.done, first.failed) == (3, 0, 3, 0)
-    before = _table(store, "envelopes")
+    before = read_table(store, "envelopes")
     again = api.launch(SMOKE, jobs=1, store=store, progress=False)
     assert (again.planned, again.skipped, again.done) == (3, 3, 0)
-    pd.testing.assert_frame_equal(_table(store, "envelopes"), before)
+    pd.testing.assert_frame_equal(read_table(store, "envelopes"), before)
     # The query of the README, as written: one path, static and total rows, 6 x 6 mesh.
     df = pd.read_parquet(f"{store}/envelopes", filters=[("path", "==", "2")])
     assert len(df) == 3 * 7 * 7 and set(df["path"]) == {"2"}
@@ -70,7 +56,7 @@ def test_jobs_1_and_jobs_2_give_the_same_store(tmp_path):
     one = api.launch(SMOKE, jobs=1, seeds=4, store=tmp_path / "one", progress=False)
     two = api.launch(SMOKE, jobs=2, seeds=4, store=tmp_path / "two", progress=False)
     assert one.done == two.done == 5
-    _assert_same_store(tmp_path / "one", tmp_path / "two")
+    assert_same_store(tmp_path / "one", tmp_path / "two")
 
 
 def test_more_seeds_extend_the_store_and_status_counts(tmp_path):
@@ -148,7 +134,7 @@ def test_a_failing_job_sets_exit_status_1_and_is_retried(tmp_path, monkeypatch):
     monkeypatch.setattr(real_engine, "crossing_envelopes", crossing)
     result = CliRunner().invoke(app, ["launch", str(SMOKE), "--store", str(store), "-j", "1", "-q"])
     assert result.exit_code == 0 and "2 already done, 1 done now" in result.stdout
-    assert not _table(store, "envelopes").duplicated(KEYS["envelopes"]).any()
+    assert not read_table(store, "envelopes").duplicated(KEYS["envelopes"]).any()
 
 
 def _launch_cmd(store: Path, seeds: int) -> list[str]:
@@ -190,6 +176,6 @@ def test_killed_launch_resumes_to_the_same_store(tmp_path):
     full = subprocess.run(_launch_cmd(reference, seeds), capture_output=True, text=True,
                           timeout=300)
     assert full.returncode == 0, full.stderr
-    _assert_same_store(killed, reference)
+    assert_same_store(killed, reference)
     assert not (killed / ".tmp").exists()
-    assert np.isfinite(_table(killed, "planes")["mn_max"]).all()
+    assert np.isfinite(read_table(killed, "planes")["mn_max"]).all()
