@@ -263,72 +263,115 @@ def _check_finite(arr: np.ndarray, what: str) -> None:
         raise SolverError(f"non-finite {what}: the integration diverged")
 
 
-def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
-                scheme: Newmark) -> Response:
-    """Coupled vehicle + modal bridge, Newmark, with the static correction of truncated modes."""
-    br = system.bridge
-    u_app, v_app, a_app, fmin_app = _approach(vehicle, kin, scheme)
-    n1 = u_app.shape[0]
-    steps = np.arange(n1 - 1, kin.t.size)  # first row: the state at the end of the approach
-    xs, r, rd = kin.x[steps], kin.r[steps], kin.r_dot[steps]
-    n_s, n_w = xs.shape
+@dataclass(frozen=True, eq=False)
+class _WheelModes:
+    """Mode shapes (and their x-slopes) under every wheel at every step (n_s, n_w, n_m)."""
+
+    phi: np.ndarray
+    dphi: np.ndarray
+
+
+def _wheel_modes(system: BridgeSystem, x: np.ndarray, y: np.ndarray) -> _WheelModes:
+    """Mode shapes of ``system`` at wheel positions x (n_s, n_w) on lines y (n_w,)."""
+    br, shapes = system.bridge, system.modes.shapes
+    pts_y = np.broadcast_to(y, x.shape).ravel()
+    shape = (*x.shape, shapes.shape[1])
+    phi = (br.load_matrix(x.ravel(), pts_y).T @ shapes).reshape(shape)
+    dphi = (br.load_matrix_dx(x.ravel(), pts_y).T @ shapes).reshape(shape)
+    return _WheelModes(phi, dphi)
+
+
+def _coupled_matrices(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, speed: float):
+    """Mass (n, n), damping and stiffness (n_s, n, n) of modal bridge + vehicle, n = n_m + n_v.
+
+    The tyres couple them: F = P + kt (u_d - w_b + r) + ct (u_d' - w_b' - v dw_b/dx + r'),
+    with w_b = Phi_w q under each wheel.
+    """
     om = system.modes.omega
-    n_m, n_v = om.size, vehicle.n_dof
-    phi_full = system.modes.shapes
-    pts_y = np.broadcast_to(kin.y, xs.shape).ravel()
-    phi_w = (br.load_matrix(xs.ravel(), pts_y).T @ phi_full).reshape(n_s, n_w, n_m)
-    dphi_w = (br.load_matrix_dx(xs.ravel(), pts_y).T @ phi_full).reshape(n_s, n_w, n_m)
-    e = vehicle.tyre_matrix()
-    kt, ct, v = vehicle.kt, vehicle.ct, kin.speed
+    n_m, n_s = om.size, wm.phi.shape[0]
+    n = n_m + vehicle.n_dof
+    e, kt, ct = vehicle.tyre_matrix(), vehicle.kt, vehicle.ct
     zeta = modal_damping_ratios(om, system.alpha, system.beta)
-    n = n_m + n_v
+    qq, uu = slice(0, n_m), slice(n_m, n)
     kc = np.zeros((n_s, n, n))
     cc = np.zeros((n_s, n, n))
-    qq, uu = slice(0, n_m), slice(n_m, n)
-    ptk = np.einsum("twm,w->tmw", phi_w, kt)
-    ptc = np.einsum("twm,w->tmw", phi_w, ct)
-    kc[:, qq, qq] = np.diag(om**2) + ptk @ phi_w + v * ptc @ dphi_w
-    cc[:, qq, qq] = np.diag(2 * zeta * om) + ptc @ phi_w
+    ptk = np.einsum("twm,w->tmw", wm.phi, kt)
+    ptc = np.einsum("twm,w->tmw", wm.phi, ct)
+    kc[:, qq, qq] = np.diag(om**2) + ptk @ wm.phi + speed * ptc @ wm.dphi
+    cc[:, qq, qq] = np.diag(2 * zeta * om) + ptc @ wm.phi
     kc[:, qq, uu] = -ptk @ e
     cc[:, qq, uu] = -ptc @ e
-    kc[:, uu, qq] = np.swapaxes(kc[:, qq, uu], 1, 2) - v * np.einsum("wd,w,twm->tdm", e, ct, dphi_w)
+    kc[:, uu, qq] = np.swapaxes(kc[:, qq, uu], 1, 2) - speed * np.einsum(
+        "wd,w,twm->tdm", e, ct, wm.dphi
+    )
     cc[:, uu, qq] = np.swapaxes(cc[:, qq, uu], 1, 2)
     kc[:, uu, uu] = vehicle.K
     cc[:, uu, uu] = vehicle.C
     mc = np.zeros((n, n))
     mc[qq, qq] = np.eye(n_m)
     mc[uu, uu] = vehicle.M
-    g = kt * r + ct * rd
-    fc = np.concatenate(
-        [np.einsum("twm,tw->tm", phi_w, vehicle.static_load + g), -g @ e], axis=1
-    )
+    return mc, cc, kc
+
+
+def _coupled_loads(vehicle: Vehicle, wm: _WheelModes, r: np.ndarray, r_dot: np.ndarray):
+    """Right-hand side (n_s, n_m + n_v): wheel loads on the modes, road input on the vehicle."""
+    g = vehicle.kt * r + vehicle.ct * r_dot
+    on_modes = np.einsum("twm,tw->tm", wm.phi, vehicle.static_load + g)
+    return np.concatenate([on_modes, -g @ vehicle.tyre_matrix()], axis=1)
+
+
+def _tyre_forces(vehicle: Vehicle, wm: _WheelModes, speed: float, q, qd, u, ud, r, r_dot):
+    """Tyre forces (n_s, n_w) (N, downward) from the coupled states."""
+    e = vehicle.tyre_matrix()
+    wb = np.einsum("twm,tm->tw", wm.phi, q)
+    wb_dot = np.einsum("twm,tm->tw", wm.phi, qd) + speed * np.einsum("twm,tm->tw", wm.dphi, q)
+    return (vehicle.static_load + vehicle.kt * (u @ e.T - wb + r)
+            + vehicle.ct * (ud @ e.T - wb_dot + r_dot))
+
+
+def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: np.ndarray,
+                       force: np.ndarray, q: np.ndarray, dt: float) -> np.ndarray:
+    """Outputs (n_s, n_out): kept modes plus the static response of the truncated ones.
+
+    The truncated modes respond quasi-statically, lagged by their stiffness-proportional
+    damping: q_i = (f_i - beta w_i^2 q_i') / w_i^2 ~ f_i / w_i^2 - beta f_i' / w_i^2 (first
+    order in 1 / w_i), i.e. a correction -beta d/dt of the residual static response.
+    """
+    on = (x >= 0.0) & (x <= system.bridge.length)
+    ys = np.unique(y)
+    static_part = system.lines(ys).response(x, np.searchsorted(ys, y), force)
+    q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
+    residual = static_part - q_static @ system.output_modes.T
+    residual = residual - system.beta * np.gradient(residual, dt, axis=0)
+    return residual + q @ system.output_modes.T
+
+
+def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
+                scheme: Newmark) -> Response:
+    """Coupled vehicle + modal bridge, Newmark, with the static correction of truncated modes."""
+    u_app, v_app, _, fmin_app = _approach(vehicle, kin, scheme)
+    steps = np.arange(u_app.shape[0] - 1, kin.t.size)  # row 0: the state ending the approach
+    xs, r, rd = kin.x[steps], kin.r[steps], kin.r_dot[steps]
+    n_m = system.modes.omega.size
+    wm = _wheel_modes(system, xs, kin.y)
+    mc, cc, kc = _coupled_matrices(system, vehicle, wm, kin.speed)
+    fc = _coupled_loads(vehicle, wm, r, rd)
     x0 = np.concatenate([np.zeros(n_m), u_app[-1]])
     v0 = np.concatenate([np.zeros(n_m), v_app[-1]])
     x_all, v_all = _trapezoidal_time_varying(mc, cc, kc, fc, x0, v0, scheme)
     _check_finite(x_all, "modal response")
-    q, qd, u, ud = x_all[:, qq], v_all[:, qq], x_all[:, uu], v_all[:, uu]
-    wb = np.einsum("twm,tm->tw", phi_w, q)
-    wb_dot = np.einsum("twm,tm->tw", phi_w, qd) + v * np.einsum("twm,tm->tw", dphi_w, q)
-    force = vehicle.static_load + kt * (u @ e.T - wb + r) + ct * (ud @ e.T - wb_dot + rd)
+    q, qd, u, ud = x_all[:, :n_m], v_all[:, :n_m], x_all[:, n_m:], v_all[:, n_m:]
+    force = _tyre_forces(vehicle, wm, kin.speed, q, qd, u, ud, r, rd)
     rec = slice(1, None)
-    on = (xs >= 0.0) & (xs <= br.length)
-    lines = system.lines(np.unique(kin.y))
-    line_idx = np.searchsorted(np.unique(kin.y), kin.y)
-    static_part = lines.response(xs[rec], line_idx, force[rec])
-    q_static = np.einsum("twm,tw->tm", phi_w[rec], force[rec] * on[rec]) / om**2
-    residual = static_part - q_static @ system.output_modes.T
-    # The truncated modes respond quasi-statically, lagged by their stiffness-proportional
-    # damping: q_i = (f_i - beta w_i^2 q_i')/w_i^2 ~ f_i/w_i^2 - beta f_i'/w_i^2 (first order in
-    # 1/w_i), i.e. a correction -beta d/dt of the residual static response.
-    residual = residual - system.beta * np.gradient(residual, scheme.dt, axis=0)
-    outputs = residual + q[rec] @ system.output_modes.T
+    wm_rec = _WheelModes(wm.phi[rec], wm.dphi[rec])
+    outputs = _corrected_outputs(system, wm_rec, xs[rec], kin.y, force[rec], q[rec], scheme.dt)
     return Response(
         t=kin.t[steps][rec],
         x_front=kin.x_front[steps][rec],
         outputs=outputs,
         wheel_forces=force[rec],
         min_tyre_force=min(fmin_app, float(force.min())),
-        iterations=np.ones(n_s - 1, dtype=int),
+        iterations=np.ones(steps.size - 1, dtype=int),
         converged=True,
     )
 
