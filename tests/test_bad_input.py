@@ -23,12 +23,11 @@ from typer.testing import CliRunner
 
 from campaign import api
 from campaign import store as store_mod
+from campaign.checks import axle_hop_hz, dt_limit
 from campaign.cli import app
 from campaign.config import (
     CampaignConfig,
     ConfigError,
-    axle_hop_hz,
-    dt_limit,
     parse_config,
     validate_config,
 )
