@@ -75,7 +75,8 @@ def summary_table(stats: StatsTables, code_factor: float = CODE_FACTOR) -> pd.Da
     """
     keys = _keys(stats.factors)
     f = stats.factors[stats.factors["theta"].isna()
-                      & stats.factors["moment"].isin(SUMMARY_MOMENTS)]
+                      & stats.factors["moment"].isin(SUMMARY_MOMENTS)
+                      & stats.factors["total_max"].notna()]  # a beam has m_x only
     worst = f.assign(mag=f["total_max"].abs()).groupby(
         [*keys, "moment"], dropna=False, sort=True, observed=True)["mag"].idxmax()
     table = f.loc[worst, [*keys, "moment", "static_max", "static_x", "static_y", "total_max",
@@ -86,7 +87,7 @@ def summary_table(stats: StatsTables, code_factor: float = CODE_FACTOR) -> pd.Da
         part = part.rename(columns={"mean": f"{name}_mean", "p95": f"{name}_p95"})
         table = table.merge(part.drop(columns="n") if name == "fdaf" else part,
                             on=[*keys, "moment"], how="left")
-    table["below_code"] = table["fdaf_p95"] < code_factor
+    table["below_code"] = (table["fdaf_p95"] < code_factor).where(table["fdaf_p95"].notna())
     order = {m: i for i, m in enumerate(SUMMARY_MOMENTS)}
     table = table.assign(_o=table["moment"].map(order)).sort_values([*keys, "_o"])
     return table.drop(columns="_o").reset_index(drop=True)
@@ -104,7 +105,7 @@ def format_summary(table: pd.DataFrame) -> str:
     out["n"] = table["n"]
     for col in ("daf_mean", "daf_p95", "fdaf_mean", "fdaf_p95"):
         out[col] = table[col].map("{:.3f}".format)
-    out["p95<code"] = table["below_code"].map({True: "yes", False: "NO"})
+    out["p95<code"] = table["below_code"].map({True: "yes", False: "NO"}).fillna("n/a")
     return out.to_string(index=False)
 
 

@@ -75,11 +75,14 @@ WOOD_ARMER = ("wa_mx_bottom", "wa_my_bottom", "wa_mx_top", "wa_my_top")
 SCENARIO_KEYS = ("path", "speed", "road_class", "damping_ratio")
 MATCH_KEYS = ("path", "damping_ratio")
 DAF_REL_TOL = 0.01
+STATIC_FLOOR = 1e-3
+"""Static magnitudes at or below this (kN m/m, i.e. 1 N m/m) count as zero: no DAF or FDAF is
+defined for them (e.g. the round-off 'hogging' of a simply supported beam)."""
 N_BOOT = 2000
 BOOT_SEED = 0
 LEVEL = 0.95
 NORMAL_95 = 1.645
-STATS_FORMAT = 1
+STATS_FORMAT = 2
 STATS_DIR = "stats"
 FACTOR_VALUES = ("fdaf", "daf_ref", "daf_max", "total_max")
 
@@ -137,7 +140,7 @@ def amplification(
         raise ValueError(f"shapes static (T, N) and total (J, T, N) needed: {static.shape}, "
                          f"{total.shape}")
     s_max, s_arg = static.max(axis=-1), static.argmax(axis=-1)
-    defined = s_max > 0.0
+    defined = s_max > STATIC_FLOOR
     valid = defined[:, None] & (static >= rel_tol * s_max[:, None])
     rows = np.arange(static.shape[0])
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -105,6 +105,8 @@ def _read_cube(store: Store, table: str, jobs: pd.DataFrame, kinds: dict) -> Cub
     present = set(pq.read_schema(files[0]).names)
     value_cols = [c for c, _ in kinds.values()] + [c for c in WOOD_ARMER if c in present]
     tables = [pq.read_table(f, columns=grid_cols + value_cols) for f in files]
+    if tables[0].num_rows == 0:  # e.g. the planes of a beam
+        return None
     grid = {c: tables[0].column(c).to_numpy() for c in grid_cols}
     if any(not np.array_equal(t.column(c).to_numpy(), grid[c]) for t in tables[1:]
            for c in grid_cols):
