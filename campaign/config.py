@@ -9,9 +9,9 @@ unknown keys and is strict about types (a number given as a string is an error).
 Errors are raised as :class:`ConfigError` with a one-line message naming the key path, e.g.
 ``grid.speeds[1]: must be > 0``. Besides types and ranges, values that make no physical sense
 together are refused (see :func:`campaign.checks.physical_problem`): a vehicle wider than
-the deck, a wheel off the deck, a time step that does not resolve the truck's axle hop, a road band above the
-profile's Nyquist frequency, a tyre patch longer than the span, a plane step that does not
-divide 180 degrees. Non-finite numbers (``.inf``, ``.nan``) and repeated keys are refused.
+the deck, a wheel off the deck, a time step that does not resolve the truck's axle hop, a road
+band above the profile's Nyquist frequency, a tyre patch longer than the span, a plane step that
+does not divide 180 degrees. Non-finite numbers (``.inf``, ``.nan``) and repeated keys are refused.
 """
 
 from __future__ import annotations
