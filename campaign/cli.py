@@ -74,7 +74,8 @@ def launch(
 
     Exit status: 0 all jobs done, 1 some jobs failed (reasons on stderr and in the job table),
     2 invalid config, store or backend, store in use by another launch (nothing written), or a
-    store that could not be written (the launch stops; rerun it to resume).
+    store that could not be written (the launch stops; rerun it to resume), 130 interrupted
+    (Ctrl-C; rerun to resume).
     """
     try:
         summary = api.launch(
@@ -83,6 +84,10 @@ def launch(
         )
     except CampaignError as exc:
         _fail(exc)
+    except KeyboardInterrupt:
+        typer.echo("interrupted: the finished jobs are stored; run the same command again to "
+                   "finish the rest", err=True)
+        raise typer.Exit(130) from None
     typer.echo(str(summary))
     for job_id, reason in summary.failures:
         typer.echo(f"failed {job_id}: {reason}", err=True)
