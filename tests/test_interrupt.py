@@ -5,9 +5,10 @@ import subprocess
 import sys
 import time
 
+from storecheck import SMOKE
+
 from campaign import api
 from campaign.verify import verify_store
-from storecheck import SMOKE
 
 
 def test_sigint_stops_cleanly_and_rerun_finishes(tmp_path):
