@@ -250,12 +250,18 @@ def report(
         float, typer.Option(help="Code dynamic amplification factor drawn on the DAF plots "
                                  "(1.26 for the study's deck).")
     ] = 1.26,
+    design_quantile: Annotated[
+        float | None,
+        typer.Option(help="Design moments as this quantile over the seeds (e.g. 0.95) instead "
+                          "of their envelope over all seeds."),
+    ] = None,
 ) -> None:
     """Statistics (recomputed if jobs were added), a summary table, figures and an HTML report."""
     from campaign.report import run_report
 
     try:
-        text = run_report(store, out_dir=out, code_factor=code_factor)
+        text = run_report(store, out_dir=out, code_factor=code_factor,
+                          design_quantile=design_quantile)
     except CampaignError as exc:
         _fail(exc)
     typer.echo(text)

@@ -402,6 +402,7 @@ def run_report(
     store_path: str | os.PathLike[str],
     out_dir: str | os.PathLike[str] | None = None,
     code_factor: float = CODE_FACTOR,
+    design_quantile: float | None = None,
 ) -> str:
     """Make the report of a store: statistics (recomputed if stale), table, PNGs and HTML.
 
@@ -413,6 +414,8 @@ def run_report(
         Where ``report.html``, ``summary.csv`` and the PNGs go (default ``<store>/report``).
     code_factor : float
         Code dynamic factor drawn on the DAF plots (-), > 0.
+    design_quantile : float, optional
+        Design moments as this quantile over the seeds (e.g. 0.95) instead of their envelope.
 
     Returns
     -------
@@ -426,8 +429,10 @@ def run_report(
     """
     if not code_factor > 0:
         raise ReportError(f"code factor: must be > 0 (got {code_factor})")
+    if design_quantile is not None and not 0.0 < design_quantile <= 1.0:
+        raise ReportError(f"design quantile: must be in (0, 1] (got {design_quantile})")
     st = _open(store_path)
-    stats = load_stats(st)
+    stats = load_stats(st, design_quantile=design_quantile)
     if stats.factors.empty:
         raise ReportError(f"{st.root}: no finished crossing with its static job to report on")
     out = Path(out_dir) if out_dir is not None else st.root / "report"

@@ -98,3 +98,18 @@ def test_missing_store_gives_a_one_line_error(tmp_path):
 def test_bad_code_factor_is_refused(store):
     with pytest.raises(ReportError, match="code factor"):
         run_report(store, code_factor=0.0)
+
+
+def test_design_quantile_option(store, tmp_path):
+    # Design moments as the median over seeds cannot exceed their envelope over all seeds;
+    # a report without the option goes back to the envelope; a quantile outside (0, 1] is refused.
+    envelope = load_stats(store, design_quantile=None).design
+    run_report(store, out_dir=tmp_path / "q50", design_quantile=0.5)
+    median = load_stats(store, design_quantile=0.5).design
+    assert (median["wa_mx_bottom"].to_numpy() <= envelope["wa_mx_bottom"].to_numpy() + 1e-9).all()
+    assert (median["mn_max"].to_numpy() <= envelope["mn_max"].to_numpy() + 1e-9).all()
+    run_report(store, out_dir=tmp_path / "env")
+    again = load_stats(store).design
+    assert again["wa_mx_bottom"].equals(envelope["wa_mx_bottom"])
+    with pytest.raises(CampaignError, match="design quantile"):
+        run_report(store, out_dir=tmp_path / "bad", design_quantile=1.5)
