@@ -338,3 +338,15 @@ def test_wood_armer_envelopes_match_per_step_design():
         ref = stack.max(axis=0) if key.endswith("bottom") else stack.min(axis=0)
         assert env[key].shape == (17,)
         np.testing.assert_array_equal(env[key], ref)
+
+
+@pytest.mark.parametrize("theta", [[10.0, 100.0, 37.0], [0.0, 4.0, 92.0, 176.0], [95.0, 5.0]])
+def test_twisting_mirror_on_irregular_grids(theta):
+    # m_nt(theta + 90) = -m_nt(theta): envelopes mirrored from a partner orientation (or computed
+    # directly where there is none) equal the brute-force sweep (float64, round-off).
+    rng = np.random.default_rng(5)
+    mx, my, mxy = (rng.normal(size=(40, 7)) * 3e4 for _ in range(3))
+    _, mnt = plane_moments(mx, my, mxy, np.array(theta))
+    got = plane_envelopes(mx, my, mxy, theta, dtype=np.float64)
+    np.testing.assert_allclose(got[2], mnt.max(axis=1), rtol=0, atol=1e-9 * 3e4)
+    np.testing.assert_allclose(got[3], mnt.min(axis=1), rtol=0, atol=1e-9 * 3e4)

@@ -112,8 +112,10 @@ def plane_envelopes(
     """Max and min over time of m_n and m_nt on every plane at every node.
 
     For each node the (p, q, r) histories (3, n_t) are mapped to all planes by one product with
-    a fixed (2 n_theta, 3) basis of the double-angle form, batched over ``chunk`` nodes at a time
-    (peak scratch memory ``chunk * 2 n_theta * n_t`` values), then reduced over time.
+    a fixed basis of the double-angle form, batched over ``chunk`` nodes at a time (peak scratch
+    memory ``chunk * 2 n_theta * n_t`` values), then reduced over time. Twisting envelopes of
+    orientations theta + 90 are mirrored from those of theta (m_nt(theta + 90) = -m_nt(theta)),
+    which halves the twisting sweep on the usual grids.
 
     Accuracy of ``dtype=np.float32`` (the default, about twice as fast as float64): each plane
     moment is formed from three rounded products and two additions, so its error is at most
@@ -141,19 +143,44 @@ def plane_envelopes(
     theta = np.atleast_1d(np.asarray(theta_deg, dtype=float))
     if chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")
+    direct, mirror = _twist_mirror(theta)
     basis = _plane_basis(theta, dtype)
+    n_theta = theta.shape[0]
+    basis = np.concatenate([basis[:n_theta], basis[n_theta:][direct]])
     pqr = _pqr_by_node(mx, my, mxy, dtype)
     n_nodes, n_rows = pqr.shape[0], basis.shape[0]
     hi = np.empty((n_nodes, n_rows), dtype=dtype)
     lo = np.empty((n_nodes, n_rows), dtype=dtype)
     for start in range(0, n_nodes, chunk):
         block = slice(start, start + chunk)
-        planes = basis @ pqr[block]  # (chunk, 2 n_theta, n_t)
+        planes = basis @ pqr[block]  # (chunk, n_theta + n_direct, n_t)
         planes.max(axis=-1, out=hi[block])
         planes.min(axis=-1, out=lo[block])
-    n_theta = theta.shape[0]
     hi, lo = hi.T.astype(float), lo.T.astype(float)
-    return hi[:n_theta], lo[:n_theta], hi[n_theta:], lo[n_theta:]
+    mnt_max = np.empty((n_theta, n_nodes))
+    mnt_min = np.empty((n_theta, n_nodes))
+    mnt_max[direct], mnt_min[direct] = hi[n_theta:], lo[n_theta:]
+    # m_nt(theta + 90) = -m_nt(theta) at every instant: its envelope is the mirrored one.
+    source = np.searchsorted(direct, mirror[:, 1])
+    mnt_max[mirror[:, 0]], mnt_min[mirror[:, 0]] = -lo[n_theta:][source], -hi[n_theta:][source]
+    return hi[:n_theta], lo[:n_theta], mnt_max, mnt_min
+
+
+def _twist_mirror(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which twisting envelopes to compute, and which to mirror from them.
+
+    Returns ``direct`` (sorted indices of the orientations computed) and ``mirror`` (k, 2):
+    pairs (i, j) with theta_i = theta_j + 90 (mod 180), j in ``direct``, whose envelope follows
+    from m_nt(theta + 90) = -m_nt(theta). With the usual 1-degree grid this halves the
+    twisting sweep; orientations without a partner are computed directly.
+    """
+    reduced = np.mod(theta, 180.0)
+    partner = np.mod(reduced - 90.0, 180.0)
+    match = np.isclose(partner[:, None], reduced[None, :], rtol=0.0, atol=1e-9)
+    # theta_i in [90, 180) with a partner theta_j = theta_i - 90 in [0, 90) is mirrored
+    mirrored = np.flatnonzero((reduced >= 90.0 - 1e-9) & match.any(axis=1))
+    direct = np.setdiff1d(np.arange(theta.size), mirrored)
+    return direct, np.stack([mirrored, match[mirrored].argmax(axis=1)], axis=1).astype(int)
 
 
 def static_plane_envelopes(
