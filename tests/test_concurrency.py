@@ -22,7 +22,7 @@ from campaign.store import Store, StoreLockedError
 from campaign.verify import verify_store
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
-SEEDS = 14  # long enough (a few seconds) for a second launch to meet the first
+SEEDS = 30  # long enough for the kill test to catch a launch mid-way
 KEYS = {"envelopes": ["job_id", "x", "y"], "planes": ["job_id", "x", "y", "theta"]}
 
 
@@ -88,9 +88,14 @@ def test_a_second_launch_on_a_busy_store_is_refused(tmp_path, reference):
     store = tmp_path / "store"
     first = _start(store)
     _wait_for_lock(store, first)
-    second = _start(store)
-    _refused(second, first.pid)
-    assert first.poll() is None  # the refusal did not wait for the first launch to end
+    # Pause the holder so that it still holds the lock, however fast its jobs are.
+    os.kill(first.pid, signal.SIGSTOP)
+    try:
+        second = _start(store)
+        _refused(second, first.pid)
+        assert first.poll() is None  # the refusal did not wait for the first launch to end
+    finally:
+        os.kill(first.pid, signal.SIGCONT)
     out, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
     _assert_same_rows(store, reference)
@@ -104,6 +109,11 @@ def test_two_launches_started_together_on_a_new_store(tmp_path, reference):
     procs = [_start(store), _start(store)]
     results = [(p, *p.communicate(timeout=120)) for p in procs]
     codes = sorted(p.returncode for p, _, _ in results)
+    if codes == [0, 0]:
+        # the later one only reached the store after the first had finished: nothing to do
+        assert any(f"{SEEDS + 1} already done, 0 done now" in out for _, out, _ in results)
+        _assert_same_rows(store, reference)
+        return
     assert codes == [0, 2], [(p.returncode, err) for p, _, err in results]
     winner = next(p for p, _, _ in results if p.returncode == 0)
     loser = next((p, err) for p, _, err in results if p.returncode == 2)
@@ -118,7 +128,8 @@ def test_a_killed_launch_does_not_keep_the_lock(tmp_path, reference):
     first = _start(store)
     _wait_for_lock(store, first)
     while len(list((store / "jobs").glob("*.json"))) < 2 and first.poll() is None:
-        time.sleep(0.01)
+        time.sleep(0.001)
+    assert first.poll() is None, "the launch finished before it could be killed"
     os.killpg(first.pid, signal.SIGKILL)
     first.wait(timeout=30)
     assert not Store(store).is_locked()
