@@ -76,10 +76,8 @@ def _truck_beam(speed: float) -> Callable[[], object]:
     road = RoadParams()
 
     def run():
-        model_road = engine.iso8608_profile(
-            np.random.default_rng(rng_seed), road, -(road.approach + vehicle.length) - 2.0,
-            beam.length + vehicle.length + 2.0,
-        )
+        model_road = engine.random_road(vehicle, beam.length, road,
+                                        np.random.default_rng(rng_seed))
         kin = kinematics(vehicle, beam.length, 0.0, speed, 0.002, road.approach, model_road)
         return solve_modal(system, vehicle, kin, scheme)
 
@@ -163,7 +161,8 @@ def growth_table(truck: TruckParams, road: RoadParams, solver: SolverParams,
     for speed in (5.0, 10.0, 15.0, 20.0, 25.0, 30.0):
         t = time_case(f"{speed}", lambda m=model, s=speed: engine.crossing_envelopes(
             m, 1.5, s, road, np.random.default_rng(0)), repeat)
-        n_steps = int(np.ceil((road.approach + 9.0 + 10.3) / (speed * solver.dt))) + 1
+        n_steps = kinematics(model.vehicle, model.system.bridge.length, 4.5, speed, solver.dt,
+                             road.approach).t.size
         rows.append({"mesh": "18x18", "speed": speed, "steps": n_steps, "crossing_s": t.median})
     return rows
 

@@ -176,11 +176,20 @@ def static_envelopes(model: Model, path_offset: float) -> Envelopes:
     return envelopes_from_outputs(model, out)
 
 
-def road_for(model: Model, road: RoadParams, rng: np.random.Generator):
-    """The random road under both wheel tracks for a crossing, from ``rng`` only."""
-    x_start = -(road.approach + model.vehicle.length) - ROAD_MARGIN
-    x_end = model.system.bridge.length + model.vehicle.length + ROAD_MARGIN
+def random_road(vehicle: Vehicle, bridge_length: float, road: RoadParams,
+                rng: np.random.Generator):
+    """The random road under both wheel tracks of a crossing, from ``rng`` only.
+
+    It covers every wheel from the start of the approach until the last axle leaves the bridge.
+    """
+    x_start = -(road.approach + vehicle.length) - ROAD_MARGIN
+    x_end = bridge_length + vehicle.length + ROAD_MARGIN
     return iso8608_profile(rng, road, x_start, x_end, n_tracks=2)
+
+
+def road_for(model: Model, road: RoadParams, rng: np.random.Generator):
+    """The random road for a crossing of ``model`` (see :func:`random_road`)."""
+    return random_road(model.vehicle, model.system.bridge.length, road, rng)
 
 
 def crossing_response(
