@@ -117,7 +117,7 @@ def _coupled_truck(n_steps: int, n_modes: int = 6, seed: int = 0):
 
 
 @pytest.mark.parametrize("blocks", [False, True])
-def test_time_varying_equals_textbook_newmark_on_a_coupled_truck(blocks):
+def test_time_varying_equals_textbook_newmark_on_a_coupled_truck(blocks, either_kernels):
     # The trapezoidal transitions (batched inverses, by blocks or not) and the textbook loop are
     # the same scheme; over 400 steps of a tyre-coupled truck and modal bridge they agree to
     # round-off: 1e-9 of the largest value (each step is a solve with condition ~1e6 and the
@@ -133,7 +133,7 @@ def test_time_varying_equals_textbook_newmark_on_a_coupled_truck(blocks):
     np.testing.assert_allclose(v, v_ref, rtol=0, atol=1e-9 * np.abs(v_ref).max())
 
 
-def test_time_varying_with_constant_matrices_is_the_discrete_free_vibration():
+def test_time_varying_with_constant_matrices_is_the_discrete_free_vibration(either_kernels):
     # Undamped SDOF, constant average acceleration: u_n = cos(w_d n dt) with
     # w_d = (2/dt) arctan(w dt / 2) (Hughes, The Finite Element Method, 9.3), here with K and C
     # passed as step-by-step stacks. Also the whole block path: the one DOF is "fixed".
@@ -147,7 +147,7 @@ def test_time_varying_with_constant_matrices_is_the_discrete_free_vibration():
         np.testing.assert_allclose(u[:, 0], exact, atol=1e-9)
 
 
-def test_time_varying_rejects_a_changing_fixed_block_and_other_schemes():
+def test_time_varying_rejects_a_changing_fixed_block_and_other_schemes(either_kernels):
     m, c, k, f, n_truck = _coupled_truck(20)
     x0 = np.zeros(f.shape[1])
     k_bad = k.copy()

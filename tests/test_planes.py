@@ -187,7 +187,7 @@ def _brute_envelopes(mx, my, mxy, theta):
 
 
 @pytest.mark.parametrize("chunk", [None, 1, 8, 100])
-def test_plane_envelopes_float64_equals_brute_force(chunk):
+def test_plane_envelopes_float64_equals_brute_force(chunk, either_kernels):
     # Same quantities, two algebraic forms (double-angle matrix product vs (10)-(11)): agree to
     # round-off; 1e-9 of the data scale is the brief's tolerance. 23 nodes is not a multiple of
     # the chunk, so the last partial batch is exercised.
@@ -201,7 +201,7 @@ def test_plane_envelopes_float64_equals_brute_force(chunk):
         np.testing.assert_allclose(g, r, rtol=0, atol=1e-9 * scale)
 
 
-def test_plane_envelopes_float32_error_bound():
+def test_plane_envelopes_float32_error_bound(numpy_kernels):
     # float32 sweep: each value is 3 rounded products + 2 additions, error <= ~5 u (|p|+|q|+|r|)
     # with u = 2**-24; allow 6 u. The brief's looser criterion: 1e-5 of the data range.
     mx, my, mxy = _random_histories(80, 31, seed=8)
@@ -218,7 +218,7 @@ def test_plane_envelopes_float32_error_bound():
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_default_batches_split_the_nodes(monkeypatch, dtype):
+def test_default_batches_split_the_nodes(monkeypatch, dtype, numpy_kernels):
     # With a scratch budget of ~2 nodes' worth, the default batching runs many batches (the last
     # one partial); the envelopes must still be those of the brute-force sweep, to round-off in
     # float64 and within the float32 bound of test_plane_envelopes_float32_error_bound (6 u per
@@ -348,7 +348,7 @@ def test_wood_armer_is_tight_where_steel_is_needed():
 
 
 @pytest.mark.parametrize("budget", [None, 3 * 4 * 8 * 17])
-def test_wood_armer_envelopes_match_per_step_design(monkeypatch, budget):
+def test_wood_armer_envelopes_match_per_step_design(monkeypatch, budget, either_kernels):
     # Envelope = max over time of the bottom moments, min of the top ones, node by node. With the
     # small budget the history is folded in windows of 3 steps (31 = 10 x 3 + 1); the values are
     # the same elementwise operations, so the result is identical, not just close.

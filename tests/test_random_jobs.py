@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from storecheck import assert_same_store
+from threadpoolctl import threadpool_limits
 
 from campaign import api
 from campaign import engine as real_engine
@@ -85,7 +86,10 @@ def test_a_random_vehicle_job_has_its_own_static_of_the_same_vehicle_and_bridge(
     result = run_job(job, current_engine())
     assert result.status == "done" and result.timings["static_s"] >= 0.0
     model = real_engine.build_model(r.bridge, r.vehicle, r.solver)
-    expected = real_engine.static_envelopes(model, job.path_offset)
+    # jobs run with one BLAS thread (run/execute.py); with more, a product's summation order
+    # may change its last bits, so the reference is computed the same way
+    with threadpool_limits(limits=1):
+        expected = real_engine.static_envelopes(model, job.path_offset)
     assert _identical(result.static_envelopes, expected)
     nominal = real_engine.static_envelopes(
         real_engine.build_model(r.bridge, TruckParams(), r.solver), job.path_offset)

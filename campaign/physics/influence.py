@@ -28,6 +28,22 @@ def lagrange_weights(xi: np.ndarray) -> np.ndarray:
     return w
 
 
+def lagrange_slopes(xi: np.ndarray) -> np.ndarray:
+    """d/dxi of :func:`lagrange_weights` (..., 4): sum over j of prod over i != j, k."""
+    xi = np.asarray(xi, dtype=float)
+    d = np.zeros(xi.shape + (4,))
+    for k in range(4):
+        others = [j for j in range(4) if j != k]
+        scale = np.prod([_S[k] - _S[j] for j in others])
+        for j in others:
+            term = np.ones_like(xi)
+            for i in others:
+                if i != j:
+                    term = term * (xi - _S[i])
+            d[..., k] += term / scale
+    return d
+
+
 @dataclass(frozen=True, eq=False)
 class LineInfluence:
     """Static output per unit load at the Lagrange points of every element, for several lines.
@@ -79,6 +95,31 @@ class LineInfluence:
             (rows * n_t + cols).ravel(), weights=lw.ravel(), minlength=n_basis * n_t
         )
         return flat.reshape(n_basis, n_t)
+
+    def at(self, x: np.ndarray, line: np.ndarray, dx: int = 0) -> np.ndarray:
+        """Output per unit load (``dx=0``) or its x-derivative (``dx=1``, per m) at loads x.
+
+        Parameters
+        ----------
+        x : ndarray (n_t, n_w)
+            Load positions (m); loads off [edges[0], edges[-1]] give 0.
+        line : ndarray of int (n_w,)
+            Line index of each load.
+
+        Returns
+        -------
+        ndarray (n_t, n_w, n_out)
+        """
+        n_el = self.edges.size - 1
+        on = (x >= self.edges[0]) & (x <= self.edges[-1])
+        e = np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, n_el - 1)
+        h = self.edges[e + 1] - self.edges[e]
+        xi = np.clip((x - self.edges[e]) / h, 0.0, 1.0)
+        lw = lagrange_weights(xi) if dx == 0 else lagrange_slopes(xi) / h[..., None]
+        lw = lw * on[..., None]
+        by_point = np.moveaxis(self.values, 0, -1)  # (n_lines, n_el, 4, n_out)
+        picked = by_point[np.broadcast_to(line, x.shape), e]  # (n_t, n_w, 4, n_out)
+        return np.einsum("twk,twko->two", lw, picked)
 
     def response(self, x: np.ndarray, line: np.ndarray, force: np.ndarray) -> np.ndarray:
         """Static output (n_t, n_out) of the loads ``force`` at positions ``x`` on ``line``."""

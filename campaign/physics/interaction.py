@@ -63,6 +63,7 @@ class BridgeSystem:
     k_lu: object
     output_modes: np.ndarray
     _lines: dict = field(default_factory=dict)
+    _mode_lines: dict = field(default_factory=dict)
 
     @property
     def n_moments(self) -> int:
@@ -82,6 +83,22 @@ class BridgeSystem:
                 self.output, self.k_solve, self.bridge.load_matrix, edges, np.array(key)
             )
         return self._lines[key]
+
+    def mode_lines(self, ys: np.ndarray) -> LineInfluence:
+        """The kept mode shapes along the lines y = ys, exactly (memoised per ys).
+
+        A mode shape along a line y = const is a cubic in x inside every element (as the
+        static response is, see :mod:`campaign.physics.influence`), so four values per element
+        give it, and its x-slope, anywhere on the line.
+        """
+        key = tuple(np.round(np.asarray(ys, dtype=float), 9))
+        if key not in self._mode_lines:
+            edges = np.unique(np.round(self.bridge.node_x, 9))
+            self._mode_lines[key] = line_influence(
+                self.modes.shapes.T, lambda loads: loads, self.bridge.load_matrix, edges,
+                np.array(key),
+            )
+        return self._mode_lines[key]
 
 
 def build_system(

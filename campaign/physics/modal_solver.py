@@ -31,12 +31,9 @@ class _WheelModes:
 
 def _wheel_modes(system: BridgeSystem, x: np.ndarray, y: np.ndarray) -> _WheelModes:
     """Mode shapes of ``system`` at wheel positions x (n_s, n_w) on lines y (n_w,)."""
-    br, shapes = system.bridge, system.modes.shapes
-    pts_y = np.broadcast_to(y, x.shape).ravel()
-    shape = (*x.shape, shapes.shape[1])
-    phi = (br.load_matrix(x.ravel(), pts_y).T @ shapes).reshape(shape)
-    dphi = (br.load_matrix_dx(x.ravel(), pts_y).T @ shapes).reshape(shape)
-    return _WheelModes(phi, dphi)
+    ys = np.unique(y)
+    lines, index = system.mode_lines(ys), np.searchsorted(ys, y)
+    return _WheelModes(lines.at(x, index), lines.at(x, index, dx=1))
 
 
 def _coupled_matrices(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, speed: float):
@@ -99,9 +96,13 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     ys = np.unique(y)
     static_part = system.lines(ys).response(x, np.searchsorted(ys, y), force)
     q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
-    residual = static_part - q_static @ system.output_modes.T
-    residual = residual - system.beta * np.gradient(residual, dt, axis=0)
-    return residual + q @ system.output_modes.T
+    # (static - q_static Phi^T) - beta d/dt (static - q_static Phi^T) + q Phi^T, with the
+    # modal terms gathered before the one product with the (n_m, n_out) output modes.
+    beta = system.beta
+    modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
+    static_part -= beta * np.gradient(static_part, dt, axis=0)
+    static_part += modal @ system.output_modes.T
+    return static_part
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from campaign.physics import kernels
+
 
 @dataclass(frozen=True)
 class Newmark:
@@ -177,7 +179,9 @@ def integrate_time_varying(m, c, k, f, x0, v0, scheme: Newmark, n_fixed: int = 0
                            + F_n + F_{n+1}.
 
     Every step's transition s_{n+1} = T_n (s_n, 1), s = (x, v), is formed before the loop from
-    batched inverses of K*_{n+1}, so the loop is one matrix-vector product per step. When the
+    batched inverses of K*_{n+1}, so the loop is one matrix-vector product per step (where the
+    compiled kernels run, :func:`campaign.physics.kernels.newmark_time_varying` solves each step
+    instead, about three times faster). When the
     trailing ``n_fixed`` rows and columns of K* are the same at every step (a vehicle coupled to
     a modal bridge only through its tyres), K* is inverted by blocks: the fixed block once, the
     Schur complement of the other ``n - n_fixed`` DOFs per step.
@@ -208,6 +212,10 @@ def integrate_time_varying(m, c, k, f, x0, v0, scheme: Newmark, n_fixed: int = 0
     if not 0 <= n_fixed <= n:
         raise ValueError(f"n_fixed must be in [0, {n}], got {n_fixed}")
     a0, a1 = scheme.a0, scheme.a1
+    if kernels.enabled():
+        fixed = slice(n - n_fixed, n)
+        _check_fixed_block(k[1:, fixed, fixed] + a0 * m[fixed, fixed] + a1 * c[1:, fixed, fixed])
+        return kernels.newmark_time_varying(m, c, k, f, x0, v0, a0, a1)
     keff_inv = _block_inverse(k[1:] + a0 * m + a1 * c[1:], n_fixed)
     transition = _transitions(keff_inv, m, c, k, f, a1)
     state = np.empty((n_s, 2 * n + 1))
@@ -235,6 +243,13 @@ def _transitions(keff_inv, m, c, k, f, a1):
     return out
 
 
+def _check_fixed_block(blocks: np.ndarray) -> None:
+    """Raise unless every block of a stack (n_s, f, f) of blocks of K* is the same."""
+    if blocks.shape[0] and not np.array_equal(blocks, np.broadcast_to(blocks[0], blocks.shape)):
+        n_fixed = blocks.shape[1]
+        raise ValueError(f"the trailing {n_fixed} x {n_fixed} block of K* changes with the step")
+
+
 def _block_inverse(keff: np.ndarray, n_fixed: int) -> np.ndarray:
     """Inverses of a stack (n_s, n, n) whose trailing (n_fixed, n_fixed) block is constant.
 
@@ -244,9 +259,8 @@ def _block_inverse(keff: np.ndarray, n_fixed: int) -> np.ndarray:
     if n_fixed == 0:
         return np.linalg.inv(keff)
     m = keff.shape[1] - n_fixed
+    _check_fixed_block(keff[:, m:, m:])
     fixed = keff[0, m:, m:]
-    if not np.array_equal(keff[:, m:, m:], np.broadcast_to(fixed, keff[:, m:, m:].shape)):
-        raise ValueError(f"the trailing {n_fixed} x {n_fixed} block of K* changes with the step")
     d_inv = np.linalg.inv(fixed)
     if m == 0:
         return np.broadcast_to(d_inv, keff.shape).copy()

@@ -30,6 +30,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, DTypeLike
 
+from campaign.physics import kernels
+
 WOOD_ARMER_KEYS = ("mx_bottom", "my_bottom", "mx_top", "my_top")
 SWEEP_BYTES = 1 << 19  # scratch budget of a sweep batch (bytes): a quarter of a core's L2 cache
 
@@ -157,6 +159,8 @@ def plane_envelopes(
     about ``5 * 2**-24 * (|p| + |q| + |r|)``, i.e. below 1e-6 of the moment magnitude (under
     0.1 N m/m for moments of 1e5 N m/m). Taking a max or min over time adds no further error.
     ``dtype=np.float64`` agrees with a direct evaluation of equations (10)-(11) to round-off.
+    Where the compiled kernels run (:mod:`campaign.physics.kernels`) the sweep is one compiled
+    loop per node in float64 whatever ``dtype`` and ``chunk`` say: about twice as fast again.
 
     Parameters
     ----------
@@ -168,7 +172,7 @@ def plane_envelopes(
         Nodes processed per batch; by default as many as keep the batch's envelopes and scratch
         within :data:`SWEEP_BYTES`.
     dtype : numpy dtype
-        Precision of the sweep (float32 or float64); results are returned as float64.
+        Precision of the numpy sweep (float32 or float64); results are returned as float64.
 
     Returns
     -------
@@ -178,16 +182,20 @@ def plane_envelopes(
     mx, my, mxy = _check_histories(mx, my, mxy)
     theta = np.atleast_1d(np.asarray(theta_deg, dtype=float))
     direct, mirror = _twist_mirror(theta)
-    basis = _plane_basis(theta, dtype)
+    basis = _plane_basis(theta, np.float64)
     n_theta = theta.shape[0]
     basis = np.concatenate([basis[:n_theta], basis[n_theta:][direct]])
     n_nodes = mx.shape[1]
-    if chunk is None:
-        chunk = _nodes_per_batch(n_nodes, basis.shape[0], basis.itemsize)
-    if chunk < 1:
+    if chunk is not None and chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")
-    pqr = _pqr_by_step(mx, my, mxy, dtype)
-    hi, lo = _sweep(pqr, np.ascontiguousarray(basis.T), chunk)
+    if kernels.enabled():
+        hi, lo = kernels.plane_sweep(mx, my, mxy, basis.T)
+    else:
+        basis = basis.astype(dtype)
+        if chunk is None:
+            chunk = _nodes_per_batch(n_nodes, basis.shape[0], basis.itemsize)
+        pqr = _pqr_by_step(mx, my, mxy, dtype)
+        hi, lo = _sweep(pqr, np.ascontiguousarray(basis.T), chunk)
     hi, lo = hi.T.astype(float), lo.T.astype(float)
     mnt_max = np.empty((n_theta, n_nodes))
     mnt_min = np.empty((n_theta, n_nodes))
@@ -341,6 +349,8 @@ def wood_armer_envelopes(mx: ArrayLike, my: ArrayLike, mxy: ArrayLike) -> dict[s
         time (<= 0). N m/m.
     """
     mx, my, mxy = _check_histories(mx, my, mxy)
+    if kernels.enabled():
+        return kernels.wood_armer_sweep(mx, my, mxy)
     steps = max(1, SWEEP_BYTES // (4 * mx.itemsize * mx.shape[1]))
     envelope: dict[str, np.ndarray] = {}
     for start in range(0, mx.shape[0], steps):

@@ -18,6 +18,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from campaign import engine
+from campaign.physics import kernels
 from campaign.physics.beam import build_beam
 from campaign.physics.interaction import build_system, kinematics
 from campaign.physics.modal_solver import solve_modal
@@ -132,13 +133,13 @@ def _run_bench(repeat: int, reference: bool, growth: bool, plate: PlateParams,
         timings.append(time_case(
             f"plate crossing, modal, {speed:g} m/s",
             lambda s=speed: engine.crossing_envelopes(fast, 1.5, s, road, np.random.default_rng(0)),
-            repeat, note=f"{fast.system.modes.omega.size} modes",
+            repeat, note=f"{fast.system.modes.omega.size} modes, {kernels.name()} kernels",
         ))
     response, _ = engine.crossing_response(fast, 1.5, 20.0, road, np.random.default_rng(0))
     timings.append(time_case(
         "plate envelopes of a crossing's moments, 20 m/s",
         lambda: engine.envelopes_from_outputs(fast, response.outputs), repeat,
-        note=f"{fast.theta_deg.size} planes, Wood-Armer",
+        note=f"{fast.theta_deg.size} planes, Wood-Armer, {kernels.name()} kernels",
     ))
     result = {"agreement": None}
     if reference:

@@ -1,0 +1,134 @@
+"""The numba-compiled loops behind :mod:`campaign.physics.kernels` (imported only when used).
+
+Each loop runs one node (or one time step) at a time in float64, so its working set stays in
+the CPU's cache and no (steps x nodes x planes) array is ever formed. Compiled code is cached on
+disk (``cache=True``): a new process loads it instead of compiling it again.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@numba.njit(cache=True, nogil=True, fastmath={"nnan", "ninf", "nsz"})
+def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
+                basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Max and min over time of (p, q, r) @ basis per node; histories (n_nodes, n_t).
+
+    The fast-math flags only let max and min assume no NaN (the histories are checked finite);
+    no product or sum is reordered or fused, so every plane value is the numpy formula's.
+    """
+    n_nodes, n_t = mx_t.shape
+    n_rows = basis.shape[1]
+    hi = np.empty((n_nodes, n_rows))
+    lo = np.empty((n_nodes, n_rows))
+    b_p, b_q, b_r = basis[0].copy(), basis[1].copy(), basis[2].copy()
+    top = np.empty(n_rows)
+    bottom = np.empty(n_rows)
+    for node in range(n_nodes):
+        top[:] = -np.inf
+        bottom[:] = np.inf
+        for step in range(n_t):
+            p = 0.5 * (mx_t[node, step] + my_t[node, step])
+            q = 0.5 * (mx_t[node, step] - my_t[node, step])
+            r = mxy_t[node, step]
+            for j in range(n_rows):
+                v = p * b_p[j] + q * b_q[j] + r * b_r[j]
+                top[j] = max(top[j], v)
+                bottom[j] = min(bottom[j], v)
+        hi[node] = top
+        lo[node] = bottom
+    return hi, lo
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _bottom(mx: float, my: float, mxy: float) -> tuple[float, float]:
+    """Sagging Wood-Armer moments of one state (>= 0), the branches of ``planes.wood_armer``."""
+    a = abs(mxy)
+    x_star, y_star = mx + a, my + a
+    if my + a < 0.0:
+        x_star = mx + abs(mxy * mxy / my)
+    if mx + a < 0.0:
+        y_star = my + abs(mxy * mxy / mx)
+    return max(x_star, 0.0), max(y_star, 0.0)
+
+
+@_jit
+def wood_armer_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray) -> np.ndarray:
+    """(4, n_nodes): max bottom m_x, m_y (>= 0) and min top m_x, m_y (<= 0) over time.
+
+    Histories are (n_nodes, n_t) rows.
+    """
+    n_nodes, n_t = mx_t.shape
+    out = np.empty((4, n_nodes))
+    for node in range(n_nodes):
+        xb = yb = xt = yt = 0.0
+        for step in range(n_t):
+            mx, my, mxy = mx_t[node, step], my_t[node, step], mxy_t[node, step]
+            b_x, b_y = _bottom(mx, my, mxy)
+            t_x, t_y = _bottom(-mx, -my, -mxy)
+            xb, yb = max(xb, b_x), max(yb, b_y)
+            xt, yt = max(xt, t_x), max(yt, t_y)
+        out[0, node], out[1, node] = xb, yb
+        # 0.0 - x rather than -x so that "no top steel" is +0.0, as in the numpy code.
+        out[2, node], out[3, node] = 0.0 - xt, 0.0 - yt
+    return out
+
+
+@_jit
+def _solve_in_place(a: np.ndarray, b: np.ndarray) -> None:
+    """b <- a^-1 b by Gaussian elimination with partial pivoting; a is overwritten."""
+    n = b.shape[0]
+    for col in range(n):
+        pivot = col
+        for row in range(col + 1, n):
+            if abs(a[row, col]) > abs(a[pivot, col]):
+                pivot = row
+        if pivot != col:
+            for j in range(col, n):
+                a[col, j], a[pivot, j] = a[pivot, j], a[col, j]
+            b[col], b[pivot] = b[pivot], b[col]
+        inv = 1.0 / a[col, col]
+        for row in range(col + 1, n):
+            factor = a[row, col] * inv
+            if factor != 0.0:
+                for j in range(col + 1, n):
+                    a[row, j] -= factor * a[col, j]
+                b[row] -= factor * b[col]
+    for row in range(n - 1, -1, -1):
+        acc = b[row]
+        for j in range(row + 1, n):
+            acc -= a[row, j] * b[j]
+        b[row] = acc / a[row, row]
+
+
+@_jit
+def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndarray,
+                         x0: np.ndarray, v0: np.ndarray, a0: float,
+                         a1: float) -> tuple[np.ndarray, np.ndarray]:
+    """x, v (n_s, n): one pivoted elimination of K*_{n+1} per step (``kernels`` has the maths)."""
+    n_s, n = f.shape
+    x = np.empty((n_s, n))
+    v = np.empty((n_s, n))
+    x[0], v[0] = x0, v0
+    keff = np.empty((n, n))
+    rhs = np.empty(n)
+    for i in range(n_s - 1):
+        c1, c0, k1, k0 = c[i + 1], c[i], k[i + 1], k[i]
+        xi, vi = x[i], v[i]
+        for row in range(n):
+            acc = f[i, row] + f[i + 1, row]
+            for j in range(n):
+                mass = m[row, j]
+                keff[row, j] = k1[row, j] + a0 * mass + a1 * c1[row, j]
+                acc += ((a0 * mass + a1 * c1[row, j] - k0[row, j]) * xi[j]
+                        + (2.0 * a1 * mass + c1[row, j] - c0[row, j]) * vi[j])
+            rhs[row] = acc
+        _solve_in_place(keff, rhs)
+        for j in range(n):
+            x[i + 1, j] = rhs[j]
+            v[i + 1, j] = a1 * (rhs[j] - xi[j]) - vi[j]
+    return x, v

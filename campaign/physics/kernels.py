@@ -1,0 +1,93 @@
+"""Compiled kernels for the three hot loops of a crossing; the numpy code is the reference.
+
+- :func:`plane_sweep`: envelopes over time of every plane's m_n and m_nt at every node;
+- :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
+- :func:`newmark_time_varying`: Newmark steps with step-varying damping and stiffness.
+
+Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
+float64, what the numpy reference does in whole-array operations
+(:func:`campaign.physics.planes.plane_envelopes`, :func:`campaign.physics.planes.wood_armer`,
+:func:`campaign.physics.newmark.integrate_time_varying`); the tests hold them to it. They run
+when numba imports and the environment variable ``CAMPAIGN_KERNELS`` is not ``numpy``. Both
+give the same results to round-off (the numpy plane sweep is float32 by default: see
+:func:`~campaign.physics.planes.plane_envelopes`); a campaign's jobs all use the kernels of
+the machine they run on, so results are identical across runs and ``--jobs`` values.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import os
+from types import ModuleType
+
+import numpy as np
+
+KERNELS_ENV = "CAMPAIGN_KERNELS"
+"""Environment variable: ``numpy`` forces the numpy reference code."""
+
+
+@functools.cache
+def _compiled() -> ModuleType | None:
+    """:mod:`campaign.physics.compiled`, or None where numba does not import."""
+    try:
+        return importlib.import_module("campaign.physics.compiled")
+    except ImportError:  # pragma: no cover - numba is a dependency on the usual platforms
+        return None
+
+
+def enabled() -> bool:
+    """Whether the compiled kernels run (numba imports and ``CAMPAIGN_KERNELS != numpy``)."""
+    return os.environ.get(KERNELS_ENV, "").strip().lower() != "numpy" and _compiled() is not None
+
+
+def name() -> str:
+    """'compiled' or 'numpy': the kernels a crossing runs with now."""
+    return "compiled" if enabled() else "numpy"
+
+
+def _by_node(*histories: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(n_t, n_nodes) histories as contiguous float64 (n_nodes, n_t) rows."""
+    return tuple(np.ascontiguousarray(np.asarray(h, dtype=float).T) for h in histories)
+
+
+def plane_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
+                basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Max and min over time of ``(p, q, r)(t) @ basis`` at every node (float64), with
+    p = (m_x + m_y)/2, q = (m_x - m_y)/2, r = m_xy.
+
+    Parameters
+    ----------
+    mx, my, mxy : ndarray (n_t, n_nodes)
+        Moment histories (any moment unit; the envelopes are in the same).
+    basis : ndarray (3, n_rows)
+        Each column maps (p, q, r) to one plane moment.
+
+    Returns
+    -------
+    hi, lo : ndarray (n_nodes, n_rows)
+    """
+    rows = _by_node(mx, my, mxy)
+    if not all(np.isfinite(r).all() for r in rows):  # the kernel's max and min assume no NaN
+        raise ValueError("moment histories must be finite")
+    return _compiled().plane_sweep(*rows, np.ascontiguousarray(basis, dtype=float))
+
+
+def wood_armer_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-node envelopes over time of the Wood-Armer moments: the keys and values of
+    :func:`campaign.physics.planes.wood_armer_envelopes` (units of the input)."""
+    out = _compiled().wood_armer_sweep(*_by_node(mx, my, mxy))
+    return dict(zip(("mx_bottom", "my_bottom", "mx_top", "my_top"), out, strict=True))
+
+
+def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndarray,
+                         x0: np.ndarray, v0: np.ndarray, a0: float,
+                         a1: float) -> tuple[np.ndarray, np.ndarray]:
+    """Newmark (trapezoidal rule) with step-varying C, K: one LU solve of K*_{n+1} per step.
+
+    The recurrence of :func:`campaign.physics.newmark.integrate_time_varying`:
+    K*_{n+1} x_{n+1} = (a0 M + a1 C_{n+1} - K_n) x_n + (2 a1 M + C_{n+1} - C_n) v_n
+    + F_n + F_{n+1}, then v_{n+1} = a1 (x_{n+1} - x_n) - v_n. Shapes as there.
+    """
+    arrays = (np.ascontiguousarray(a, dtype=float) for a in (m, c, k, f, x0, v0))
+    return _compiled().newmark_time_varying(*arrays, float(a0), float(a1))

@@ -1,0 +1,114 @@
+"""The compiled kernels against the numpy reference code they replace, and the exact mode
+shapes along wheel lines against the sparse load matrices.
+
+The references here are the project's own numpy implementations, which are tested against
+the study's equations (10)-(11), Wood and Armer's rules and closed-form Newmark solutions in
+test_planes.py and test_newmark.py; these tests hold the compiled loops to them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from campaign import engine
+from campaign.physics import kernels
+from campaign.physics.newmark import Newmark, integrate_time_varying
+from campaign.physics.params import BeamParams, PlateParams, RoadParams, SolverParams, TruckParams
+from campaign.physics.planes import plane_angles, plane_envelopes, wood_armer_envelopes
+from tests.test_newmark import _coupled_truck
+
+
+def _histories(seed: int = 3, n_t: int = 400, n_nodes: int = 57):
+    """Smooth moment histories with every sign and branch of the Wood-Armer rules (kN m/m)."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.0, 1.0, n_t)[:, None]
+    amp = rng.uniform(-80.0, 120.0, (3, 1, n_nodes))
+    phase = rng.uniform(0.0, 1.0, (3, 1, n_nodes))
+    mx, my, mxy = amp * np.sin(np.pi * (t + phase)) + rng.normal(0.0, 2.0, (3, n_t, n_nodes))
+    return mx, my, 0.7 * mxy
+
+
+def test_the_compiled_kernels_are_installed_and_used():
+    # numba is a dependency on this platform: a silent fall-back would leave them untested.
+    assert kernels.enabled()
+    assert kernels.name() == "compiled"
+
+
+def test_the_environment_switch_selects_the_numpy_reference(numpy_kernels):
+    assert kernels.name() == "numpy"
+
+
+def test_compiled_plane_sweep_equals_the_float64_numpy_sweep(monkeypatch):
+    mx, my, mxy = _histories()
+    theta = plane_angles()
+    fast = plane_envelopes(mx, my, mxy, theta)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    ref = plane_envelopes(mx, my, mxy, theta, dtype=np.float64)
+    scale = np.abs(np.stack([mx, my, mxy])).max()
+    for got, want in zip(fast, ref, strict=True):
+        # both float64; only the order of the three products' sums may differ (BLAS): 1e-13
+        np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-13 * scale)
+
+
+def test_compiled_wood_armer_envelopes_are_the_numpy_ones_exactly(monkeypatch):
+    mx, my, mxy = _histories(seed=5)
+    mx[:, :5] = -np.abs(mx[:, :5]) - 10.0  # hogging in x: the mx* < 0 branch
+    my[:, 5:10] = -np.abs(my[:, 5:10]) - 10.0  # the my* < 0 branch
+    fast = wood_armer_envelopes(mx, my, mxy)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    ref = wood_armer_envelopes(mx, my, mxy)
+    assert fast.keys() == ref.keys()
+    for key in ref:
+        np.testing.assert_array_equal(fast[key], ref[key], err_msg=key)
+
+
+def test_compiled_newmark_equals_the_transition_recurrence(monkeypatch):
+    m, c, k, f, n_truck = _coupled_truck(300)
+    rng = np.random.default_rng(1)
+    x0, v0 = rng.normal(0, 1e-3, f.shape[1]), rng.normal(0, 1e-2, f.shape[1])
+    scheme = Newmark(0.002)
+    x_fast, v_fast = integrate_time_varying(m, c, k, f, x0, v0, scheme, n_fixed=n_truck)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    x_ref, v_ref = integrate_time_varying(m, c, k, f, x0, v0, scheme, n_fixed=n_truck)
+    # one pivoted elimination per step against batched block inverses: round-off only
+    np.testing.assert_allclose(x_fast, x_ref, rtol=0.0, atol=1e-10 * np.abs(x_ref).max())
+    np.testing.assert_allclose(v_fast, v_ref, rtol=0.0, atol=1e-10 * np.abs(v_ref).max())
+
+
+def test_a_crossing_with_either_kernels_gives_the_same_envelopes(monkeypatch):
+    model = engine.build_model(PlateParams(), TruckParams(), SolverParams())
+    fast, _ = engine.crossing_envelopes(model, 1.5, 20.0, RoadParams(), np.random.default_rng(7))
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    ref, _ = engine.crossing_envelopes(model, 1.5, 20.0, RoadParams(), np.random.default_rng(7))
+    scale = max(np.abs(ref.mn_max).max(), np.abs(ref.mn_min).max())
+    # the numpy plane sweep is float32: below 1e-6 of the moment magnitude (planes.py)
+    for name in ("mn_max", "mn_min", "mnt_max", "mnt_min"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(ref, name), rtol=0.0,
+                                   atol=1e-6 * scale, err_msg=name)
+    for key in ref.wood_armer:
+        np.testing.assert_allclose(fast.wood_armer[key], ref.wood_armer[key], rtol=1e-9,
+                                   atol=1e-9 * scale, err_msg=key)
+    for key, (hi, lo) in ref.extremes.items():
+        np.testing.assert_allclose(fast.extremes[key][0], hi, rtol=1e-9, atol=1e-9 * scale)
+        np.testing.assert_allclose(fast.extremes[key][1], lo, rtol=1e-9, atol=1e-9 * scale)
+
+
+@pytest.mark.parametrize("kind", ["plate", "beam"])
+def test_mode_shapes_along_wheel_lines_equal_the_load_matrices(kind):
+    params = PlateParams() if kind == "plate" else BeamParams()
+    system = engine.build_model(params, TruckParams(), SolverParams()).system
+    bridge, shapes = system.bridge, system.modes.shapes
+    rng = np.random.default_rng(2)
+    x = rng.uniform(-1.0, bridge.length + 1.0, (200, 4))
+    x[0] = [0.0, bridge.length, 0.5 * bridge.length, 0.5]  # supports, element boundaries
+    y = np.array([1.0, 2.75, 1.0, 2.75]) if kind == "plate" else np.zeros(4)
+    ys = np.unique(y)
+    lines, index = system.mode_lines(ys), np.searchsorted(ys, y)
+    py = np.broadcast_to(y, x.shape).ravel()
+    for dx, matrix in ((0, bridge.load_matrix), (1, bridge.load_matrix_dx)):
+        want = (matrix(x.ravel(), py).T @ shapes).reshape(*x.shape, -1)
+        got = lines.at(x, index, dx=dx)
+        # a cubic per element through four points is the element's own cubic: round-off
+        np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())
+        assert np.all(got[(x < 0.0) | (x > bridge.length)] == 0.0)
