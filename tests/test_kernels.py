@@ -39,16 +39,36 @@ def test_the_environment_switch_selects_the_numpy_reference(numpy_kernels):
     assert kernels.name() == "numpy"
 
 
-def test_compiled_plane_sweep_equals_the_float64_numpy_sweep(monkeypatch):
+@pytest.mark.parametrize(("step", "quarters"), [(1, True), (2, False), (4, False), (5, True)])
+def test_compiled_plane_sweep_equals_the_float64_numpy_sweep(monkeypatch, step, quarters):
+    # 1 and 5 degrees split into four equal quarters (the quarter sweep), 2 and 4 do not (the
+    # general compiled sweep)
     mx, my, mxy = _histories()
-    theta = plane_angles()
+    theta = plane_angles(step)
+    assert kernels.quarter_grid(theta) == quarters
     fast = plane_envelopes(mx, my, mxy, theta)
     monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
     ref = plane_envelopes(mx, my, mxy, theta, dtype=np.float64)
     scale = np.abs(np.stack([mx, my, mxy])).max()
     for got, want in zip(fast, ref, strict=True):
-        # both float64; only the order of the three products' sums may differ (BLAS): 1e-13
+        # both float64; the two forms differ only in the order of a few roundings: 1e-13
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-13 * scale)
+
+
+def test_the_quarter_grid_is_recognised_exactly():
+    assert kernels.quarter_grid(np.arange(180.0))
+    assert not kernels.quarter_grid(np.arange(179.0))
+    assert not kernels.quarter_grid(np.arange(0.0, 180.0, 2.0))  # 45 / 2 is not whole
+    assert not kernels.quarter_grid(np.arange(180.0) + 0.5)
+    assert not kernels.quarter_grid(np.zeros(0))
+
+
+def test_non_finite_histories_are_refused_by_the_compiled_sweeps():
+    mx, my, mxy = _histories()
+    mx[3, 4] = np.nan
+    for step in (1, 2):
+        with pytest.raises(ValueError, match="finite"):
+            plane_envelopes(mx, my, mxy, plane_angles(step))
 
 
 def test_compiled_wood_armer_envelopes_are_the_numpy_ones_exactly(monkeypatch):

@@ -44,6 +44,59 @@ def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     return hi, lo
 
 
+@numba.njit(cache=True, nogil=True, fastmath={"nnan", "ninf", "nsz"})
+def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
+                        c2: np.ndarray, s2: np.ndarray) -> np.ndarray:
+    """Envelopes (n_nodes, 12, n_q) of p + u, p - u, p - w, p + w, u and w over time.
+
+    u = q cos 2t - r sin 2t and w = q sin 2t + r cos 2t at the n_q orientations t of the first
+    quarter (``c2``, ``s2`` their double-angle cosines and sines); rows 2k and 2k + 1 are the
+    max and min of the k-th quantity. These give m_n and m_nt on all four quarters (see
+    ``kernels.plane_sweep_quarters``). Two time steps per pass halve the envelope traffic.
+    """
+    n_nodes, n_t = mx_t.shape
+    n_q = c2.shape[0]
+    out = np.empty((n_nodes, 12, n_q))
+    env = np.empty((12, n_q))
+    for node in range(n_nodes):
+        for k in range(6):
+            env[2 * k, :] = -np.inf
+            env[2 * k + 1, :] = np.inf
+        for step in range(0, n_t, 2):
+            other = min(step + 1, n_t - 1)  # an odd count repeats the last step: same envelope
+            p0 = 0.5 * (mx_t[node, step] + my_t[node, step])
+            q0 = 0.5 * (mx_t[node, step] - my_t[node, step])
+            r0 = mxy_t[node, step]
+            p1 = 0.5 * (mx_t[node, other] + my_t[node, other])
+            q1 = 0.5 * (mx_t[node, other] - my_t[node, other])
+            r1 = mxy_t[node, other]
+            for j in range(n_q):  # written out: a helper per quantity stops vectorisation
+                cj = c2[j]
+                sj = s2[j]
+                u0 = q0 * cj - r0 * sj
+                w0 = q0 * sj + r0 * cj
+                u1 = q1 * cj - r1 * sj
+                w1 = q1 * sj + r1 * cj
+                a0, a1 = p0 + u0, p1 + u1
+                b0, b1 = p0 - u0, p1 - u1
+                c0, c1 = p0 - w0, p1 - w1
+                d0, d1 = p0 + w0, p1 + w1
+                env[0, j] = max(env[0, j], max(a0, a1))
+                env[1, j] = min(env[1, j], min(a0, a1))
+                env[2, j] = max(env[2, j], max(b0, b1))
+                env[3, j] = min(env[3, j], min(b0, b1))
+                env[4, j] = max(env[4, j], max(c0, c1))
+                env[5, j] = min(env[5, j], min(c0, c1))
+                env[6, j] = max(env[6, j], max(d0, d1))
+                env[7, j] = min(env[7, j], min(d0, d1))
+                env[8, j] = max(env[8, j], max(u0, u1))
+                env[9, j] = min(env[9, j], min(u0, u1))
+                env[10, j] = max(env[10, j], max(w0, w1))
+                env[11, j] = min(env[11, j], min(w0, w1))
+        out[node] = env
+    return out
+
+
 @numba.njit(cache=True, nogil=True, inline="always")
 def _bottom(mx: float, my: float, mxy: float) -> tuple[float, float]:
     """Sagging Wood-Armer moments of one state (>= 0), the branches of ``planes.wood_armer``."""

@@ -1,6 +1,8 @@
 """Compiled kernels for the three hot loops of a crossing; the numpy code is the reference.
 
-- :func:`plane_sweep`: envelopes over time of every plane's m_n and m_nt at every node;
+- :func:`plane_sweep` (any orientations) and :func:`plane_sweep_quarters` (a grid of four
+  equal quarters, such as the study's 1 degree): envelopes over time of every plane's m_n and
+  m_nt at every node;
 - :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
 - :func:`newmark_time_varying`: Newmark steps with step-varying damping and stiffness.
 
@@ -68,9 +70,54 @@ def plane_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
     hi, lo : ndarray (n_nodes, n_rows)
     """
     rows = _by_node(mx, my, mxy)
-    if not all(np.isfinite(r).all() for r in rows):  # the kernel's max and min assume no NaN
-        raise ValueError("moment histories must be finite")
+    _check_finite(rows)
     return _compiled().plane_sweep(*rows, np.ascontiguousarray(basis, dtype=float))
+
+
+def plane_sweep_quarters(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
+                         theta_deg: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Envelopes over time of m_n and m_nt on a grid of ``4 n_q`` orientations that splits
+    into four equal quarters (0 <= t < 45, then t + 45, t + 90, t + 135 degrees).
+
+    With u = q cos 2t - r sin 2t and w = q sin 2t + r cos 2t at t of the first quarter, the
+    double-angle form gives every plane from two products: m_n(t) = p + u, m_n(t + 45) = p - w,
+    m_n(t + 90) = p - u, m_n(t + 135) = p + w, m_nt(t) = w, m_nt(t + 45) = u, m_nt(t + 90) = -w,
+    m_nt(t + 135) = -u. That is a third of the arithmetic of the general sweep.
+
+    Parameters
+    ----------
+    mx, my, mxy : ndarray (n_t, n_nodes)
+        Moment histories.
+    theta_deg : ndarray (4 n_q,)
+        The orientations (degrees), e.g. ``plane_angles(1)``; see :func:`quarter_grid`.
+
+    Returns
+    -------
+    mn_max, mn_min, mnt_max, mnt_min : ndarray (4 n_q, n_nodes)
+    """
+    n_q = theta_deg.size // 4
+    t2 = 2.0 * np.radians(np.asarray(theta_deg[:n_q], dtype=float))
+    rows = _by_node(mx, my, mxy)
+    _check_finite(rows)
+    env = _compiled().quarter_plane_sweep(*rows, np.cos(t2), np.sin(t2))  # (n_nodes, 12, n_q)
+    hi, lo = env[:, 0::2], env[:, 1::2]  # quantities p+u, p-u, p-w, p+w, u, w
+    mn_max = np.concatenate([hi[:, 0], hi[:, 2], hi[:, 1], hi[:, 3]], axis=1).T
+    mn_min = np.concatenate([lo[:, 0], lo[:, 2], lo[:, 1], lo[:, 3]], axis=1).T
+    mnt_max = np.concatenate([hi[:, 5], hi[:, 4], -lo[:, 5], -lo[:, 4]], axis=1).T
+    mnt_min = np.concatenate([lo[:, 5], lo[:, 4], -hi[:, 5], -hi[:, 4]], axis=1).T
+    return mn_max, mn_min, mnt_max, mnt_min
+
+
+def quarter_grid(theta_deg: np.ndarray) -> bool:
+    """Whether ``theta_deg`` is 0, d, 2d, ... < 180 degrees with 45 / d whole (4 equal quarters)."""
+    n = theta_deg.size
+    return n > 0 and n % 4 == 0 and np.array_equal(theta_deg, np.arange(n) * (180.0 / n))
+
+
+def _check_finite(rows: tuple[np.ndarray, ...]) -> None:
+    """The sweeps' max and min assume no NaN: refuse non-finite histories."""
+    if not all(np.isfinite(r).all() for r in rows):
+        raise ValueError("moment histories must be finite")
 
 
 def wood_armer_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray) -> dict[str, np.ndarray]:

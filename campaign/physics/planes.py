@@ -160,7 +160,9 @@ def plane_envelopes(
     0.1 N m/m for moments of 1e5 N m/m). Taking a max or min over time adds no further error.
     ``dtype=np.float64`` agrees with a direct evaluation of equations (10)-(11) to round-off.
     Where the compiled kernels run (:mod:`campaign.physics.kernels`) the sweep is one compiled
-    loop per node in float64 whatever ``dtype`` and ``chunk`` say: about twice as fast again.
+    loop per node in float64 whatever ``dtype`` and ``chunk`` say; on a grid of four equal
+    quarters (the study's 1 degree) each orientation's m_n and m_nt also give those of the
+    orientations 45, 90 and 135 degrees on (:func:`~campaign.physics.kernels.plane_sweep_quarters`).
 
     Parameters
     ----------
@@ -181,13 +183,15 @@ def plane_envelopes(
     """
     mx, my, mxy = _check_histories(mx, my, mxy)
     theta = np.atleast_1d(np.asarray(theta_deg, dtype=float))
+    if chunk is not None and chunk < 1:
+        raise ValueError(f"chunk must be >= 1, got {chunk}")
+    if kernels.enabled() and kernels.quarter_grid(theta):
+        return kernels.plane_sweep_quarters(mx, my, mxy, theta)
     direct, mirror = _twist_mirror(theta)
     basis = _plane_basis(theta, np.float64)
     n_theta = theta.shape[0]
     basis = np.concatenate([basis[:n_theta], basis[n_theta:][direct]])
     n_nodes = mx.shape[1]
-    if chunk is not None and chunk < 1:
-        raise ValueError(f"chunk must be >= 1, got {chunk}")
     if kernels.enabled():
         hi, lo = kernels.plane_sweep(mx, my, mxy, basis.T)
     else:
