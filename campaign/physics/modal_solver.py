@@ -94,15 +94,18 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     """
     on = (x >= 0.0) & (x <= system.bridge.length)
     ys = np.unique(y)
-    static_part = system.lines(ys).response(x, np.searchsorted(ys, y), force)
+    lines = system.lines(ys)
     q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
-    # (static - q_static Phi^T) - beta d/dt (static - q_static Phi^T) + q Phi^T, with the
-    # modal terms gathered before the one product with the (n_m, n_out) output modes.
+    # static - beta d/dt static + (q - q_static + beta d/dt q_static) Phi^T: the time derivative
+    # acts on the load weights (n_basis, n_s) and the modal coordinates (n_s, n_m), not on the
+    # outputs, and one product with [influence values | output modes] forms the outputs.
     beta = system.beta
+    weights = lines.weights(x, np.searchsorted(ys, y), force)
+    weights -= beta * np.gradient(weights, dt, axis=1)
     modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
-    static_part -= beta * np.gradient(static_part, dt, axis=0)
-    static_part += modal @ system.output_modes.T
-    return static_part
+    operator = np.concatenate(
+        [lines.values.reshape(lines.values.shape[0], -1), system.output_modes], axis=1)
+    return (operator @ np.concatenate([weights, modal.T])).T
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
