@@ -132,3 +132,21 @@ def test_mode_shapes_along_wheel_lines_equal_the_load_matrices(kind):
         # a cubic per element through four points is the element's own cubic: round-off
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())
         assert np.all(got[(x < 0.0) | (x > bridge.length)] == 0.0)
+
+
+def test_compiled_coupled_matrices_equal_the_numpy_ones(monkeypatch):
+    from campaign.physics import modal_solver
+    from campaign.physics.interaction import kinematics
+
+    model = engine.build_model(PlateParams(), TruckParams(), SolverParams())
+    road = engine.road_for(model, RoadParams(), np.random.default_rng(4), 20.0)
+    kin = kinematics(model.vehicle, model.system.bridge.length, model.y_centre(1.5), 20.0,
+                     model.solver.dt, RoadParams().approach, road, model.solver.free_vibration)
+    wm = modal_solver._wheel_modes(model.system, kin.x[::7], kin.y)
+    assert np.count_nonzero(wm.phi) > 0
+    fast = modal_solver._coupled_matrices(model.system, model.vehicle, wm, 20.0)
+    monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
+    ref = modal_solver._coupled_matrices(model.system, model.vehicle, wm, 20.0)
+    for got, want in zip(fast, ref, strict=True):
+        # the same sums over the wheels in another order: round-off of the largest entry
+        np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())

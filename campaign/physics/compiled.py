@@ -185,3 +185,40 @@ def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndar
             x[i + 1, j] = rhs[j]
             v[i + 1, j] = a1 * (rhs[j] - xi[j]) - vi[j]
     return x, v
+
+
+@_jit
+def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
+                     e: np.ndarray, omega: np.ndarray, zeta: np.ndarray, k_v: np.ndarray,
+                     c_v: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and damping (n_s, n, n) of the modal bridge and the vehicle coupled through
+    the tyres (``modal_solver._coupled_matrices`` has the equations), one step at a time."""
+    n_s, n_w, n_m = phi.shape
+    n_v = k_v.shape[0]
+    n = n_m + n_v
+    kc = np.zeros((n_s, n, n))
+    cc = np.zeros((n_s, n, n))
+    for t in range(n_s):
+        k, c = kc[t], cc[t]
+        for i in range(n_m):
+            k[i, i] = omega[i] * omega[i]
+            c[i, i] = 2.0 * zeta[i] * omega[i]
+        for w in range(n_w):
+            kw, cw = kt[w], ct[w]
+            for i in range(n_m):
+                pk, pc = phi[t, w, i] * kw, phi[t, w, i] * cw
+                for j in range(n_m):
+                    k[i, j] += pk * phi[t, w, j] + speed * pc * dphi[t, w, j]
+                    c[i, j] += pc * phi[t, w, j]
+                for d in range(n_v):
+                    ew = e[w, d]
+                    if ew != 0.0:
+                        k[i, n_m + d] -= pk * ew
+                        c[i, n_m + d] -= pc * ew
+                        k[n_m + d, i] -= (pk + speed * cw * dphi[t, w, i]) * ew
+                        c[n_m + d, i] -= pc * ew
+        for a in range(n_v):
+            for b in range(n_v):
+                k[n_m + a, n_m + b] = k_v[a, b]
+                c[n_m + a, n_m + b] = c_v[a, b]
+    return kc, cc

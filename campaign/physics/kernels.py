@@ -4,7 +4,8 @@
   equal quarters, such as the study's 1 degree): envelopes over time of every plane's m_n and
   m_nt at every node;
 - :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
-- :func:`newmark_time_varying`: Newmark steps with step-varying damping and stiffness.
+- :func:`coupled_matrices` and :func:`newmark_time_varying`: the step-varying damping and
+  stiffness of the truck on the modal bridge, and the Newmark steps through them.
 
 Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
 float64, what the numpy reference does in whole-array operations
@@ -138,3 +139,30 @@ def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndar
     """
     arrays = (np.ascontiguousarray(a, dtype=float) for a in (m, c, k, f, x0, v0))
     return _compiled().newmark_time_varying(*arrays, float(a0), float(a1))
+
+
+def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
+                     e: np.ndarray, omega: np.ndarray, zeta: np.ndarray, k_v: np.ndarray,
+                     c_v: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and damping (n_s, n, n), n = n_m + n_v, of a modal bridge and a vehicle
+    coupled through its tyres: the matrices of
+    :func:`campaign.physics.modal_solver._coupled_matrices`, built step by step.
+
+    Parameters
+    ----------
+    phi, dphi : ndarray (n_s, n_w, n_m)
+        Mode shapes and their x-slopes (1/m) under every wheel at every step.
+    kt, ct : ndarray (n_w,)
+        Tyre stiffness (N/m) and damping (N s/m).
+    e : ndarray (n_w, n_v)
+        Tyre matrix: 1 at each wheel's vertical DOF (a zero row for a moving force).
+    omega, zeta : ndarray (n_m,)
+        Circular frequencies (rad/s) and damping ratios of the modes.
+    k_v, c_v : ndarray (n_v, n_v)
+        Vehicle stiffness and damping.
+    speed : float
+        Vehicle speed (m/s).
+    """
+    arrays = (np.ascontiguousarray(a, dtype=float)
+              for a in (phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
+    return _compiled().coupled_matrices(*arrays, float(speed))

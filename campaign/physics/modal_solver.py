@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from campaign.physics import kernels
 from campaign.physics.bridge import modal_damping_ratios
 from campaign.physics.interaction import (
     BridgeSystem,
@@ -48,6 +49,13 @@ def _coupled_matrices(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, s
     e, kt, ct = vehicle.tyre_matrix(), vehicle.kt, vehicle.ct
     zeta = modal_damping_ratios(om, system.alpha, system.beta)
     qq, uu = slice(0, n_m), slice(n_m, n)
+    mc = np.zeros((n, n))
+    mc[qq, qq] = np.eye(n_m)
+    mc[uu, uu] = vehicle.M
+    if kernels.enabled():
+        kc, cc = kernels.coupled_matrices(wm.phi, wm.dphi, kt, ct, e, om, zeta, vehicle.K,
+                                          vehicle.C, speed)
+        return mc, cc, kc
     kc = np.zeros((n_s, n, n))
     cc = np.zeros((n_s, n, n))
     ptk = np.einsum("twm,w->tmw", wm.phi, kt)
@@ -62,9 +70,6 @@ def _coupled_matrices(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, s
     cc[:, uu, qq] = np.swapaxes(cc[:, qq, uu], 1, 2)
     kc[:, uu, uu] = vehicle.K
     cc[:, uu, uu] = vehicle.C
-    mc = np.zeros((n, n))
-    mc[qq, qq] = np.eye(n_m)
-    mc[uu, uu] = vehicle.M
     return mc, cc, kc
 
 
