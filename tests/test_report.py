@@ -277,3 +277,27 @@ def test_bad_small_share_is_a_one_line_error(store):
     result = CliRunner().invoke(app, ["report", str(store), "--small-share", "1.5"])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert result.stderr.strip() == "error: small share: must be in (0, 1) (got 1.5)"
+
+
+def test_a_report_reads_each_job_record_once(store, report, tmp_path, monkeypatch):
+    # The report asks for the records many times (statistics key, status line, faults, groups);
+    # its snapshot of the store reads each record file once, and the report is the same.
+    import campaign.store.store as store_mod
+
+    reads: list[str] = []
+    real = store_mod.read_record
+
+    def counted(path):
+        reads.append(Path(path).name)
+        return real(path)
+
+    monkeypatch.setattr(store_mod, "read_record", counted)
+    run_report(store, out_dir=tmp_path / "again", code_factor=1.26)
+    n_records = len(list((Path(store) / "jobs").glob("*.json")))
+    assert n_records > 0 and len(reads) == n_records
+    assert sorted(set(reads)) == sorted(reads)
+    assert (tmp_path / "again" / "summary.csv").read_bytes() == \
+        (report[1] / "summary.csv").read_bytes()
+    snapshot = store_mod.StoreSnapshot(store)
+    assert snapshot.records() == store_mod.Store(store).records()
+    assert snapshot.done_ids() == store_mod.Store(store).done_ids()

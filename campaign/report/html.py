@@ -29,16 +29,17 @@ from campaign.report.sections import RANK_CSV
 from campaign.report.small import SMALL_SHARE, increments, static_shares
 from campaign.report.tables import CODE_FACTOR, fault_line, scenario_columns, summary_table
 from campaign.store.atomic import atomic_write_bytes
-from campaign.store.store import Store, open_store
+from campaign.store.store import Store, StoreSnapshot, open_store
 from campaign.version import code_version
 
 
 def _open(store_path: str | os.PathLike[str]) -> Store:
-    """The store, or a one-line :class:`ReportError`."""
+    """The store as of now (its job records read once for the whole report), or a one-line
+    :class:`ReportError`."""
     root = Path(store_path)
     if not root.is_dir():
         raise ReportError(f"{root}: no such store directory")
-    return open_store(root)
+    return StoreSnapshot(open_store(root).root)
 
 
 def report_command(store_path: str | os.PathLike[str], out_dir: object, code_factor: float,

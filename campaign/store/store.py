@@ -337,6 +337,32 @@ class Store:
         return JobTable(self.root / JOB_TABLE, self.tmp_dir, self.records())
 
 
+class StoreSnapshot(Store):
+    """A store read as of one moment: its job records and done ids are read once.
+
+    For a reader that asks for them many times over one piece of work (a report reads the
+    records for the statistics' key, the status line, the faults and the parameter tables);
+    records published after the first read are not seen. Writers use :class:`Store`.
+    """
+
+    def __init__(self, root: str | os.PathLike[str]):
+        super().__init__(root)
+        self._records: list[dict[str, Any]] | None = None
+        self._done: set[str] | None = None
+
+    def records(self) -> list[dict[str, Any]]:
+        """The records of the first call (shallow copies: callers may change them)."""
+        if self._records is None:
+            self._records = super().records()
+        return [dict(r) for r in self._records]
+
+    def done_ids(self) -> set[str]:
+        """The done ids of the first call."""
+        if self._done is None:
+            self._done = super().done_ids()
+        return set(self._done)
+
+
 def open_store(path: str | os.PathLike[str]) -> Store:
     """Open an existing campaign store for reading.
 
