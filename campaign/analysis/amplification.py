@@ -73,22 +73,28 @@ def amplification(
     if static.ndim != 2 or total.shape[1:] != static.shape:
         raise ValueError(f"shapes static (T, N) and total (J, T, N) needed: {static.shape}, "
                          f"{total.shape}")
-    s_max, s_arg = static.max(axis=-1), static.argmax(axis=-1)
+    s_arg = static.argmax(axis=-1)
+    s_max = np.take_along_axis(static, s_arg[:, None], axis=-1)[:, 0]
+    t_arg = total.argmax(axis=-1)
+    t_max = np.take_along_axis(total, t_arg[..., None], axis=-1)[..., 0]
     defined = s_max > STATIC_FLOOR
     valid = defined[:, None] & (static >= rel_tol * s_max[:, None])
     rows = np.arange(static.shape[0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        daf = np.where(valid, total / static, np.nan)
-        fdaf = np.where(defined, total.max(axis=-1) / s_max, np.nan)
+        ratio = total / static
+        fdaf = np.where(defined, t_max / s_max, np.nan)
         daf_ref = np.where(defined, total[:, rows, s_arg] / s_max, np.nan)
-    filled = np.where(np.isnan(daf), -np.inf, daf)
+    # where valid the static is > 0 and the totals are finite (solver-checked): ratio is finite
+    filled = np.where(valid, ratio, -np.inf)
     d_arg = filled.argmax(axis=-1)
     d_max = np.take_along_axis(filled, d_arg[..., None], axis=-1)[..., 0]
+    daf = ratio
+    np.copyto(daf, np.nan, where=~np.broadcast_to(valid, daf.shape))
     return Amplification(
         static_max=s_max,
         static_arg=s_arg,
-        total_max=total.max(axis=-1),
-        total_arg=total.argmax(axis=-1),
+        total_max=t_max,
+        total_arg=t_arg,
         fdaf=fdaf,
         daf_ref=daf_ref,
         daf=daf,
