@@ -76,13 +76,7 @@ class BridgeSystem:
 
     def lines(self, ys: np.ndarray) -> LineInfluence:
         """Static line influence for loads along the lines y = ys (memoised per ys)."""
-        key = tuple(np.round(np.asarray(ys, dtype=float), 9))
-        if key not in self._lines:
-            edges = np.unique(np.round(self.bridge.node_x, 9))
-            self._lines[key] = line_influence(
-                self.output, self.k_solve, self.bridge.load_matrix, edges, np.array(key)
-            )
-        return self._lines[key]
+        return self._line_table(self._lines, ys, self.output, self.k_solve)
 
     def mode_lines(self, ys: np.ndarray) -> LineInfluence:
         """The kept mode shapes along the lines y = ys, exactly (memoised per ys).
@@ -91,14 +85,16 @@ class BridgeSystem:
         static response is, see :mod:`campaign.physics.influence`), so four values per element
         give it, and its x-slope, anywhere on the line.
         """
+        return self._line_table(self._mode_lines, ys, self.modes.shapes.T, lambda loads: loads)
+
+    def _line_table(self, memo: dict, ys: np.ndarray, output, solve) -> LineInfluence:
+        """``output @ solve(load matrix)`` at the basis points of the lines ys, memoised."""
         key = tuple(np.round(np.asarray(ys, dtype=float), 9))
-        if key not in self._mode_lines:
+        if key not in memo:
             edges = np.unique(np.round(self.bridge.node_x, 9))
-            self._mode_lines[key] = line_influence(
-                self.modes.shapes.T, lambda loads: loads, self.bridge.load_matrix, edges,
-                np.array(key),
-            )
-        return self._mode_lines[key]
+            memo[key] = line_influence(output, solve, self.bridge.load_matrix, edges,
+                                       np.array(key))
+        return memo[key]
 
 
 def build_system(
