@@ -188,5 +188,8 @@ def concat_frames(frames: list[pd.DataFrame]) -> pd.DataFrame:
 
 def magnitudes(static: Cube, total: Cube, kinds: dict) -> dict[str, tuple]:
     """Moment type -> (static (T, N), total (J, T, N)) magnitudes in its sense, and the sign."""
-    return {m: (sign * static.values[c][0], sign * total.values[c], sign)
+    def signed(a: np.ndarray, sign: float) -> np.ndarray:
+        return a if sign > 0 else -a  # no copy of a positive sense (callers never write)
+
+    return {m: (signed(static.values[c][0], sign), signed(total.values[c], sign), sign)
             for m, (c, sign) in kinds.items() if c in static.values}

@@ -29,14 +29,20 @@ from campaign.analysis.cube import (
 from campaign.columns import MOMENTS, PLANE_MOMENTS
 
 
+def _with_meta(meta: pd.DataFrame, repeat: int, columns: dict) -> pd.DataFrame:
+    """Each job's key columns ``repeat`` times, then ``columns`` (as ``DataFrame.assign``
+    would add them, but built in one step: assigning column by column dominated the cost)."""
+    rows = meta.iloc[np.repeat(np.arange(len(meta)), repeat)].reset_index(drop=True)
+    return pd.DataFrame({**{c: rows[c] for c in rows.columns}, **columns}, index=rows.index)
+
+
 def _factor_rows(
     cube: Cube, moment: str, theta: np.ndarray, amp: Amplification, sign: float
 ) -> pd.DataFrame:
     """One row per job and orientation of an :class:`Amplification`."""
     n_j, n_t = amp.total_max.shape
-    rows = cube.meta.loc[cube.meta.index.repeat(n_t)].reset_index(drop=True)
     d_ok = np.isfinite(amp.daf_max).ravel()
-    return rows.assign(
+    return _with_meta(cube.meta, n_t, dict(
         moment=moment,
         theta=np.tile(theta, n_j),
         static_max=np.tile(sign * amp.static_max, n_j),
@@ -50,7 +56,7 @@ def _factor_rows(
         daf_max=amp.daf_max.ravel(),
         daf_max_x=np.where(d_ok, cube.x[amp.daf_arg].ravel(), np.nan),
         daf_max_y=np.where(d_ok, cube.y[amp.daf_arg].ravel(), np.nan),
-    )
+    ))
 
 
 def _point_rows(
@@ -140,12 +146,11 @@ def scenario_node_daf(
     for m, (st, tt, daf, sign) in node_daf_arrays(static, total, rel_tol, over_theta).items():
         theta = np.array([np.nan]) if over_theta else total.theta
         n_j, n_t, n_n = tt.shape
-        rows = total.meta.loc[total.meta.index.repeat(n_t * n_n)].reset_index(drop=True)
-        out.append(rows.assign(
+        out.append(_with_meta(total.meta, n_t * n_n, dict(
             moment=m, theta=np.tile(np.repeat(theta, n_n), n_j), x=np.tile(total.x, n_j * n_t),
             y=np.tile(total.y, n_j * n_t), static=np.tile(sign * st.ravel(), n_j),
             total=sign * tt.ravel(), daf=daf.ravel(),
-        ))
+        )))
     return out
 
 

@@ -97,8 +97,13 @@ def _same_grid_cube(
     n_t = len(np.unique(theta))
     shape = (n_t, len(order) // n_t)
     x, y, t = (v[order].reshape(shape) for v in (grid["x"], grid["y"], theta))
-    values = {c: np.stack([tb.column(c).to_numpy().astype(float)[order].reshape(shape)
-                           for tb in tables]) for c in value_cols}
+    identity = bool(np.array_equal(order, np.arange(order.size)))
+    values = {}
+    for c in value_cols:
+        out = values[c] = np.empty((len(tables), *shape))  # float64, one copy per column
+        for i, tb in enumerate(tables):
+            col = tb.column(c).to_numpy()
+            out[i] = (col if identity else col[order]).reshape(shape)
     return Cube(meta=pd.DataFrame({"job_id": ids}),
                 theta=t[:, 0] if "theta" in grid else np.array([np.nan]),
                 x=x[0], y=y[0], values=values)

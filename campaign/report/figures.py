@@ -119,7 +119,7 @@ def daf_box_figure(factors: pd.DataFrame, quantity: str, code_factor: float) -> 
     """Box plots over seeds of a factor per scenario, one panel per moment type."""
     f = factors[factors["theta"].isna() & factors["moment"].isin(SUMMARY_MOMENTS)]
     cols = varying_columns(f)
-    moments = [m for m in SUMMARY_MOMENTS if m in set(f["moment"])]
+    moments = [m for m in SUMMARY_MOMENTS if m in set(f["moment"].unique())]
     fig, axes = panel_grid(len(moments))
     for ax, m in zip(axes, moments, strict=False):
         groups = f[f["moment"] == m].groupby(cols, dropna=False, sort=True, observed=True)
@@ -148,7 +148,7 @@ def speed_figure(s: pd.DataFrame, ylabel: str, code_factor: float | None, title:
     ``p95``. With a ``code_factor``: a red dashed line at it, a filled marker where the 95th
     percentile stays below it and a red cross where it does not.
     """
-    moments = [m for m in SUMMARY_MOMENTS if m in set(s["moment"])]
+    moments = [m for m in SUMMARY_MOMENTS if m in set(s["moment"].unique())]
     fig, axes = panel_grid(len(moments))
     lines = _line_groups(s)
     keys = [k for k, _ in s.groupby(lines, dropna=False, sort=True, observed=True)]

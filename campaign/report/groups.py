@@ -210,7 +210,7 @@ def _masked(ctx: FigureContext, summary: pd.DataFrame) -> pd.DataFrame:
 def planes_group(ctx: FigureContext) -> FigureGroup | None:
     """Per path: extremes of m_n, m_nt versus theta (the study's Fig. 10) and FDAF versus theta."""
     factors = ctx.stats.factors
-    if "mn_sag" not in set(factors["moment"]):
+    if "mn_sag" not in set(factors["moment"].unique()):
         return None
     show = varying_columns(factors)
     path_keys = [k for k in scenario_columns(factors) if k != "speed"]
