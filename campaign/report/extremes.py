@@ -21,6 +21,7 @@ from matplotlib.figure import Figure
 
 from campaign.analysis.extremes import EV_MOMENTS, PROBABILITIES, fitted_ppf
 from campaign.analysis.tables import StatsTables
+from campaign.report.figures import fixed_margins
 from campaign.report.findings import swept_label
 from campaign.report.tables import LABELS, scenario_columns, varying_columns
 
@@ -79,7 +80,7 @@ def probability_panel(ax: Axes, sample: np.ndarray, extremes: pd.DataFrame, titl
         ax.annotate(f"{100 * q:g} %", (reduced_variate(q), 0.02), xycoords=("data", "axes "
                     "fraction"), fontsize=6, rotation=90, color="0.4")
     ax.set(title=title, xlabel="-ln(-ln F)", ylabel="FDAF")
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="upper left")  # "best" searched every point: slow
 
 
 def _scenario_title(scen: dict, cols: list[str]) -> str:
@@ -109,7 +110,8 @@ def probability_figure(factors: pd.DataFrame, extremes: pd.DataFrame, scenario: 
                and extremes.loc[sel_e & (extremes["moment"] == m), "n"].max() > 0]
     n_col = min(5, max(1, len(moments)))
     n_row = -(-len(moments) // n_col) or 1
-    fig = Figure(figsize=(3.4 * n_col, 3.0 * n_row), layout="constrained")
+    fig = Figure(figsize=(3.4 * n_col, 3.0 * n_row))
+    fixed_margins(fig, n_row, n_col, (0.75, 0.1, 0.5, 0.6), (0.8, 0.75))
     axes = np.atleast_1d(fig.subplots(n_row, n_col, squeeze=False).ravel())
     for ax, m in zip(axes, moments, strict=False):
         sample = f.loc[f["moment"] == m, "fdaf"].to_numpy(float)

@@ -27,22 +27,51 @@ DESIGN_PANELS = (
 QUANTITY_NAMES = {"fdaf": "FDAF", "daf_ref": "DAF at the reference node"}
 
 
+def fixed_margins(fig: Figure, n_row: int, n_col: int, edges: tuple[float, float, float, float],
+                  gaps: tuple[float, float]) -> None:
+    """Place a grid of panels by margins in inches, with no layout engine.
+
+    A regular grid of panels of one kind has the same text round every panel, so fixed
+    margins fit it; matplotlib's constrained layout measures every text first, which doubled
+    the time to render such a figure.
+
+    Parameters
+    ----------
+    fig : Figure
+    n_row, n_col : int
+        The grid of panels.
+    edges : (left, right, bottom, top)
+        Margins (in) between the figure's edges and the outer panels (room for tick labels,
+        axis labels, titles and the figure's title).
+    gaps : (horizontal, vertical)
+        Space (in) between neighbouring panels.
+    """
+    w, h = fig.get_size_inches()
+    left, right, bottom, top = edges
+    panel_w = (w - left - right - (n_col - 1) * gaps[0]) / n_col
+    panel_h = (h - bottom - top - (n_row - 1) * gaps[1]) / n_row
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        wspace=gaps[0] / panel_w, hspace=gaps[1] / panel_h)
+
+
 def _deck_map(ax: Axes, fig: Figure, frame: pd.DataFrame, col: str, title: str) -> None:
-    """Filled contours of one nodal column over the deck (x horizontal, y vertical)."""
+    """Filled contours of one nodal column over the deck (x horizontal, y vertical), with its
+    colour bar beside the (square) deck."""
     grid = frame.pivot_table(index="y", columns="x", values=col)
     xx, yy = np.meshgrid(grid.columns.to_numpy(float), grid.index.to_numpy(float))
     z = grid.to_numpy(float)
     levels = np.linspace(np.nanmin(z), np.nanmax(z), 15) if np.ptp(z) > 0 else 15
     cs = ax.contourf(xx, yy, z, levels=levels, cmap="viridis")
-    fig.colorbar(cs, ax=ax, label="kN m/m")
     ax.set(title=title, xlabel="x (m)", ylabel="y (m)", aspect="equal")
+    fig.colorbar(cs, cax=ax.inset_axes((1.05, 0.0, 0.06, 1.0)), label="kN m/m")
 
 
 def contour_figure(frame: pd.DataFrame, title: str, panels=ENVELOPE_PANELS) -> Figure:
     """Contour maps of nodal envelopes, one panel per (column, panel title) (Figs 6-8)."""
     n_col = 3 if len(panels) > 4 else 2
     n_row = -(-len(panels) // n_col)
-    fig = Figure(figsize=(4.6 * n_col, 3.9 * n_row), layout="constrained")
+    fig = Figure(figsize=(4.6 * n_col, 3.9 * n_row))
+    fixed_margins(fig, n_row, n_col, (0.55, 1.2, 0.5, 0.7), (1.9, 0.75))
     for ax, (col, name) in zip(fig.subplots(n_row, n_col).ravel(), panels, strict=False):
         _deck_map(ax, fig, frame, col, name)
     fig.suptitle(title)
