@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from campaign.physics import kernels
+
 DAF_REL_TOL = 0.01
 """A node's DAF is defined where its static magnitude is at least this share of the largest."""
 STATIC_FLOOR = 1e-3
@@ -38,8 +40,8 @@ class Amplification:
         Largest total magnitude per job and orientation, and its node.
     fdaf, daf_ref : ndarray (J, T)
         FDAF, and DAF at the reference node.
-    daf : ndarray (J, T, N)
-        DAF at every node (NaN where undefined).
+    daf : ndarray (J, T, N) or None
+        DAF at every node (NaN where undefined); None when not asked for.
     daf_max, daf_arg : ndarray (J, T)
         Largest defined DAF and its node (NaN and 0 if none is defined).
     """
@@ -50,13 +52,13 @@ class Amplification:
     total_arg: np.ndarray
     fdaf: np.ndarray
     daf_ref: np.ndarray
-    daf: np.ndarray
+    daf: np.ndarray | None
     daf_max: np.ndarray
     daf_arg: np.ndarray
 
 
 def amplification(
-    static: np.ndarray, total: np.ndarray, rel_tol: float = DAF_REL_TOL
+    static: np.ndarray, total: np.ndarray, rel_tol: float = DAF_REL_TOL, with_daf: bool = True
 ) -> Amplification:
     """DAF at every node and FDAF, from magnitudes in the moment's sense.
 
@@ -68,11 +70,16 @@ def amplification(
         Total magnitudes (kN m/m) of J jobs.
     rel_tol : float
         A node's DAF is NaN where its static magnitude is below ``rel_tol`` times the largest one.
+    with_daf : bool
+        False: leave out the DAF at every node (``daf`` None), which lets the compiled maxima
+        (:mod:`campaign.analysis.compiled`) find the rest in one pass when they run.
     """
     static, total = np.asarray(static, dtype=float), np.asarray(total, dtype=float)
     if static.ndim != 2 or total.shape[1:] != static.shape:
         raise ValueError(f"shapes static (T, N) and total (J, T, N) needed: {static.shape}, "
                          f"{total.shape}")
+    if not with_daf and kernels.enabled() and np.isfinite(total).all():
+        return _compiled(static, total, rel_tol)
     s_arg = static.argmax(axis=-1)
     s_max = np.take_along_axis(static, s_arg[:, None], axis=-1)[:, 0]
     t_arg = total.argmax(axis=-1)
@@ -88,8 +95,9 @@ def amplification(
     filled = np.where(valid, ratio, -np.inf)
     d_arg = filled.argmax(axis=-1)
     d_max = np.take_along_axis(filled, d_arg[..., None], axis=-1)[..., 0]
-    daf = ratio
-    np.copyto(daf, np.nan, where=~np.broadcast_to(valid, daf.shape))
+    daf = ratio if with_daf else None
+    if with_daf:
+        np.copyto(daf, np.nan, where=~np.broadcast_to(valid, daf.shape))
     return Amplification(
         static_max=s_max,
         static_arg=s_arg,
@@ -99,5 +107,24 @@ def amplification(
         daf_ref=daf_ref,
         daf=daf,
         daf_max=np.where(np.isfinite(d_max), d_max, np.nan),
+        daf_arg=d_arg,
+    )
+
+
+def _compiled(static: np.ndarray, total: np.ndarray, rel_tol: float) -> Amplification:
+    """:func:`amplification` without ``daf``, from the compiled one-pass maxima (same values)."""
+    from campaign.analysis.compiled import amplification_maxima
+
+    s_max, s_arg, t_max, t_arg, d_max, d_arg = amplification_maxima(
+        np.ascontiguousarray(static), np.ascontiguousarray(total), float(rel_tol),
+        STATIC_FLOOR)
+    defined = s_max > STATIC_FLOOR
+    rows = np.arange(static.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fdaf = np.where(defined, t_max / s_max, np.nan)
+        daf_ref = np.where(defined, total[:, rows, s_arg] / s_max, np.nan)
+    return Amplification(
+        static_max=s_max, static_arg=s_arg, total_max=t_max, total_arg=t_arg, fdaf=fdaf,
+        daf_ref=daf_ref, daf=None, daf_max=np.where(np.isfinite(d_max), d_max, np.nan),
         daf_arg=d_arg,
     )

@@ -9,7 +9,7 @@ too, with the point's static value as the reference.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -29,20 +29,52 @@ from campaign.analysis.cube import (
 from campaign.columns import MOMENTS, PLANE_MOMENTS
 
 
-def _with_meta(meta: pd.DataFrame, repeat: int, columns: dict) -> pd.DataFrame:
-    """Each job's key columns ``repeat`` times, then ``columns`` (as ``DataFrame.assign``
-    would add them, but built in one step: assigning column by column dominated the cost)."""
-    rows = meta.iloc[np.repeat(np.arange(len(meta)), repeat)].reset_index(drop=True)
-    return pd.DataFrame({**{c: rows[c] for c in rows.columns}, **columns}, index=rows.index)
+@dataclass(frozen=True)
+class FactorRows:
+    """Factor rows of one moment type for a block of jobs, not yet a frame.
+
+    Attributes
+    ----------
+    meta : DataFrame
+        The block's jobs (key columns, ``seed``, ``job_id``), one row each.
+    repeat : int
+        Rows per job (orientations).
+    columns : dict
+        The rows' own columns in order: ``moment`` (one label) and arrays of
+        ``len(meta) * repeat`` values.
+    """
+
+    meta: pd.DataFrame
+    repeat: int
+    columns: dict
+
+
+def rows_frame(pieces: list[FactorRows]) -> pd.DataFrame:
+    """One frame of factor rows, in the pieces' order: each job's key columns ``repeat``
+    times, then the pieces' columns (built once: a frame per piece cost more than its rows)."""
+    if not pieces:
+        return pd.DataFrame()
+    metas = list({id(p.meta): p.meta for p in pieces}.values())
+    start = dict(zip(map(id, metas), np.cumsum([0] + [len(m) for m in metas]), strict=False))
+    take = np.concatenate([start[id(p.meta)] + np.repeat(np.arange(len(p.meta)), p.repeat)
+                           for p in pieces])
+    meta = concat_frames(metas).iloc[take].reset_index(drop=True)
+    sizes = [len(p.meta) * p.repeat for p in pieces]
+    own = {}
+    for name in pieces[0].columns:
+        parts = [p.columns[name] for p in pieces]
+        own[name] = (pd.array(np.repeat(np.array(parts, dtype=object), sizes), dtype="str")
+                     if isinstance(parts[0], str) else np.concatenate(parts))
+    return pd.DataFrame({**{c: meta[c] for c in meta.columns}, **own}, index=meta.index)
 
 
 def _factor_rows(
     cube: Cube, moment: str, theta: np.ndarray, amp: Amplification, sign: float
-) -> pd.DataFrame:
+) -> FactorRows:
     """One row per job and orientation of an :class:`Amplification`."""
     n_j, n_t = amp.total_max.shape
     d_ok = np.isfinite(amp.daf_max).ravel()
-    return _with_meta(cube.meta, n_t, dict(
+    return FactorRows(cube.meta, n_t, dict(
         moment=moment,
         theta=np.tile(theta, n_j),
         static_max=np.tile(sign * amp.static_max, n_j),
@@ -62,29 +94,32 @@ def _factor_rows(
 def _point_rows(
     cube: Cube, label: str, point: tuple[int, int], static: np.ndarray, total: np.ndarray,
     sign: float, rel_tol: float,
-) -> pd.DataFrame:
+) -> FactorRows:
     """Rows of a critical point: its static value is the reference (fdaf, daf_ref at the point)."""
     ti, ni = point
-    amp = amplification(static[ti : ti + 1], total[:, ti : ti + 1], rel_tol)
+    amp = amplification(static[ti : ti + 1], total[:, ti : ti + 1], rel_tol, with_daf=False)
     ref = static[ti, ni] if static[ti, ni] > 0.0 else np.nan
     amp = replace(amp, static_max=np.array([ref]), static_arg=np.array([ni]),
                   fdaf=amp.total_max / ref, daf_ref=total[:, ti : ti + 1, ni] / ref)
     return _factor_rows(cube, label, cube.theta[ti : ti + 1], amp, sign)
 
 
-def scenario_factors(sc: Scenario, rel_tol: float) -> list[pd.DataFrame]:
-    """Factor rows of one scenario: envelope types, plane types per theta and over theta, S1..T2."""
+def scenario_factors(sc: Scenario, rel_tol: float) -> list[FactorRows]:
+    """Factor rows of one scenario: envelope types, plane types per theta and over theta, S1..T2
+    (one :class:`FactorRows` each; :func:`rows_frame` makes them a frame)."""
     out = []
     for m, (static, total, sign) in magnitudes(sc.static_env, sc.total_env, MOMENTS).items():
-        amp = amplification(static, total, rel_tol)
+        amp = amplification(static, total, rel_tol, with_daf=False)
         out.append(_factor_rows(sc.total_env, m, sc.total_env.theta, amp, sign))
     if sc.static_planes is None:
         return out
     tc = sc.total_planes
     mags = magnitudes(sc.static_planes, tc, PLANE_MOMENTS)
     for m, (static, total, sign) in mags.items():
-        out.append(_factor_rows(tc, m, tc.theta, amplification(static, total, rel_tol), sign))
-        amp = amplification(static.max(axis=0)[None], total.max(axis=1)[:, None], rel_tol)
+        amp = amplification(static, total, rel_tol, with_daf=False)
+        out.append(_factor_rows(tc, m, tc.theta, amp, sign))
+        amp = amplification(static.max(axis=0)[None], total.max(axis=1)[:, None], rel_tol,
+                            with_daf=False)
         out.append(_factor_rows(tc, m, np.array([np.nan]), amp, sign))
     for label, m, ti, ni in critical_points({m: v[0] for m, v in mags.items()}, tc.theta):
         out.append(_point_rows(tc, label, (ti, ni), *mags[m], rel_tol))
@@ -119,7 +154,7 @@ def job_factors(
         ``daf_max_x``, ``daf_max_y``.
     """
     pairs = scenarios(static_env, total_env, static_planes, total_planes)
-    return concat_frames([f for sc in pairs for f in scenario_factors(sc, rel_tol)])
+    return rows_frame([f for sc in pairs for f in scenario_factors(sc, rel_tol)])
 
 
 def node_daf_arrays(
@@ -146,11 +181,11 @@ def scenario_node_daf(
     for m, (st, tt, daf, sign) in node_daf_arrays(static, total, rel_tol, over_theta).items():
         theta = np.array([np.nan]) if over_theta else total.theta
         n_j, n_t, n_n = tt.shape
-        out.append(_with_meta(total.meta, n_t * n_n, dict(
-            moment=m, theta=np.tile(np.repeat(theta, n_n), n_j), x=np.tile(total.x, n_j * n_t),
-            y=np.tile(total.y, n_j * n_t), static=np.tile(sign * st.ravel(), n_j),
-            total=sign * tt.ravel(), daf=daf.ravel(),
-        )))
+        out.append(rows_frame([FactorRows(total.meta, n_t * n_n, dict(
+            moment=m, theta=np.tile(np.repeat(theta, n_n), n_j),
+            x=np.tile(total.x, n_j * n_t), y=np.tile(total.y, n_j * n_t),
+            static=np.tile(sign * st.ravel(), n_j), total=sign * tt.ravel(), daf=daf.ravel(),
+        ))]))
     return out
 
 

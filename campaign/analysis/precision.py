@@ -86,7 +86,8 @@ class FdafReader:
             for m, (c, sign) in kinds.items():
                 st, tt = sign * s.values[c][0], sign * t.values[c]
                 st, tt = st.max(axis=0)[None], tt.max(axis=1)[:, None]  # over theta (planes)
-                out[:, self.moments.index(m)] = amplification(st, tt, DAF_REL_TOL).fdaf[:, 0]
+                amp = amplification(st, tt, DAF_REL_TOL, with_daf=False)
+                out[:, self.moments.index(m)] = amp.fdaf[:, 0]
         ids = sorted(totals["job_id"])  # the cube's order
         self.cache.update(zip(ids, out, strict=True))
 

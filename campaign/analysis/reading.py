@@ -49,8 +49,9 @@ def read_jobs(
     tables: dict[tuple[str, str], pa.Table] = {}
     for kind in dict.fromkeys(k for k, _ in jobs):  # 'static' of a crossing: its own static
         ids = [j for k, j in jobs if k == kind]
+        grid = [c for c in GRID_COLUMNS[table] if c in cols]
         tables.update({(kind, j): t for j, t in
-                       store.read_job_tables(table, ids, cols, kind).items()})
+                       store.read_job_tables(table, ids, cols, kind, shared=grid).items()})
     return [tables[job] for job in jobs]
 
 

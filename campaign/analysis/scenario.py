@@ -23,7 +23,7 @@ from campaign.analysis.critical import critical_rows
 from campaign.analysis.cube import Cube, Scenario, concat_frames, scenario_pairs, split_kinds
 from campaign.analysis.design import design_columns, design_rows, is_upper, over_seeds
 from campaign.analysis.extremes import extreme_value_table
-from campaign.analysis.factors import node_daf_arrays, scenario_factors
+from campaign.analysis.factors import FactorRows, node_daf_arrays, rows_frame, scenario_factors
 from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics, seed_statistics
 from campaign.columns import (
@@ -37,8 +37,9 @@ from campaign.columns import (
 from campaign.errors import ReportError
 from campaign.store.store import Store
 
-CHUNK_VALUES = 1 << 21
-"""Values of one column held per block of crossings (2 Mi: 16 MB in float64)."""
+CHUNK_VALUES = 1 << 20
+"""Values of one column held per block of crossings (1 Mi: 8 MB in float64; 2 Mi took 8 %
+less time and 110 MB more per worker)."""
 JOB_COLUMNS = ("job_id", "kind", *SCENARIO_KEYS, "seed", STATIC_ID)
 """Job-table columns a scenario's computation needs (and the swept keys, dotted names)."""
 
@@ -158,7 +159,7 @@ class _Reductions:
 
     def __init__(self, params: StatsParams):
         self.params = params
-        self.factors: list[list[pd.DataFrame]] = []
+        self.factors: list[list[FactorRows]] = []
         self.daf: dict[str, list[np.ndarray]] = {}
         self.env: dict[str, list[np.ndarray]] = {}
         self.planes: dict[str, np.ndarray] = {}
@@ -194,7 +195,7 @@ class _Reductions:
 
     def factor_frame(self) -> pd.DataFrame:
         """The scenario's factor rows, in the order of the all-in-memory computation."""
-        return concat_frames([f for block in self.factors for f in block])
+        return rows_frame([f for block in self.factors for f in block])
 
     def env_over_seeds(self) -> dict[str, np.ndarray]:
         """Design envelope columns over all seeds (or their quantile)."""

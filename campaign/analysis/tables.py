@@ -117,11 +117,18 @@ def _serial(fn: Callable, items: Iterable) -> Iterator:
     return map(fn, items)
 
 
+WORKER_IDLE_S = 1.0
+"""A statistics worker with no scenario left exits after this idle time (s), so the heap it
+kept of its last scenario (about 0.4 GB on the nine-scenario store of 3,600 crossings) is
+given back before the report draws its figures."""
+
+
 def _in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
     """``fn`` on every item in ``jobs`` local processes (joblib); results in the items' order."""
-    from joblib import Parallel, delayed
+    from joblib import Parallel, delayed, parallel_config
 
-    return Parallel(n_jobs=jobs, return_as="generator")(delayed(fn)(x) for x in items)
+    with parallel_config(backend="loky", idle_worker_timeout=WORKER_IDLE_S):
+        yield from Parallel(n_jobs=jobs, return_as="generator")(delayed(fn)(x) for x in items)
 
 
 def process_mapper(jobs: int) -> Mapper | None:

@@ -51,9 +51,56 @@ def _decode_problem(exc: BaseException) -> str:
     return f"unreadable ({type(exc).__name__}: {' '.join(str(exc).split())[:100]})"
 
 
+class SharedColumns:
+    """Columns that the files read together hold byte for byte the same (one deck's grid).
+
+    They are decoded from the first file that has them; a later file's stored column chunks
+    are compared with that file's, and its decoded columns are reused when every byte is equal
+    (equal bytes decode to equal values; those bytes passed their page checksums once). A file
+    whose bytes differ is decoded as usual. Decoding the grid of every plane file took 40 % of
+    reading a scenario.
+    """
+
+    def __init__(self, names: Iterable[str]):
+        self.names = tuple(names)
+        self._raw: tuple[bytes, ...] | None = None
+        self._columns: dict[str, pa.ChunkedArray] = {}
+
+    def read(self, pf: pq.ParquetFile, data: bytes, columns: list[str]) -> pa.Table:
+        """``columns`` of the file ``pf`` (whose bytes are ``data``)."""
+        names = [c for c in self.names if c in columns]
+        raw = _chunk_bytes(pf.metadata, data, names) if names else None
+        if raw is None or raw != self._raw:
+            table = pf.read(columns=columns)
+            if raw is not None and self._raw is None:
+                self._raw, self._columns = raw, {c: table.column(c) for c in names}
+            return table
+        rest = pf.read(columns=[c for c in columns if c not in self._columns])
+        return pa.table({c: self._columns[c] if c in self._columns else rest.column(c)
+                         for c in columns})
+
+
+def _chunk_bytes(meta: pq.FileMetaData, data: bytes, names: list[str]
+                 ) -> tuple[bytes, ...] | None:
+    """The stored bytes of the column chunks of ``names`` in every row group (None if the file
+    lacks one of them)."""
+    schema = list(meta.schema.names)
+    if any(n not in schema for n in names):
+        return None
+    view, out = memoryview(data), []
+    for g in range(meta.num_row_groups):
+        group = meta.row_group(g)
+        for n in names:
+            col = group.column(schema.index(n))
+            start = col.dictionary_page_offset if col.has_dictionary_page else col.data_page_offset
+            out.append(bytes(view[start : start + col.total_compressed_size]))
+    return tuple(out)
+
+
 def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
-                 root: Path) -> pa.Table:
-    """A whole Parquet file, after checking its size and SHA-256 against ``digest``.
+                 root: Path, shared: SharedColumns | None = None) -> pa.Table:
+    """A whole Parquet file, after checking its size and SHA-256 against ``digest``
+    (``shared``: columns the files read together have in common, see :class:`SharedColumns`).
 
     Raises
     ------
@@ -69,8 +116,11 @@ def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
     if problem:
         raise damaged(root, path, problem)
     try:
-        return pq.read_table(pa.BufferReader(data), columns=columns,
-                             page_checksum_verification=True)
+        if shared is None or columns is None:
+            return pq.read_table(pa.BufferReader(data), columns=columns,
+                                 page_checksum_verification=True)
+        pf = pq.ParquetFile(pa.BufferReader(data), page_checksum_verification=True)
+        return shared.read(pf, data, columns)
     except (pa.ArrowException, OSError, ValueError) as exc:
         raise damaged(root, path, _decode_problem(exc)) from None
 
@@ -100,8 +150,8 @@ def _job_location(store: Store, table: str, job_id: str, rec: dict[str, Any] | N
 
 
 def read_job_tables(store: Store, table: str, job_ids: Iterable[str],
-                    columns: list[str] | None = None, kind: str | None = None
-                    ) -> dict[str, pa.Table]:
+                    columns: list[str] | None = None, kind: str | None = None,
+                    shared: Iterable[str] = ()) -> dict[str, pa.Table]:
     """The rows of done jobs in ``table``, one Arrow table per job, whatever the layout.
 
     Parameters
@@ -117,6 +167,9 @@ def read_job_tables(store: Store, table: str, job_ids: Iterable[str],
     kind : str, optional
         Partition to read (default: each job's kind); 'static' for total jobs reads their own
         static rows (jobs with ``own_static``), static jobs' rows for static jobs.
+    shared : iterable of str
+        Columns that most of the jobs' files hold byte for byte the same (the grid): decoded
+        once and reused where the stored bytes are equal (:class:`SharedColumns`).
 
     Returns
     -------
@@ -139,8 +192,9 @@ def read_job_tables(store: Store, table: str, job_ids: Iterable[str],
     for j in ids:
         by_file.setdefault(places[j].path, []).append(j)
     out: dict[str, pa.Table] = {}
+    common = SharedColumns(shared) if shared else None
     for path, jobs in by_file.items():
-        data = read_checked(path, places[jobs[0]].digest, cols, store.root)
+        data = read_checked(path, places[jobs[0]].digest, cols, store.root, common)
         for j in jobs:
             loc = places[j]
             out[j] = data if loc.rows is None else data.slice(loc.offset, loc.rows)

@@ -304,12 +304,13 @@ class Store:
         return read_dataset(self, "planes", filters, columns)
 
     def read_job_tables(self, table: str, job_ids: Iterable[str],
-                        columns: list[str] | None = None, kind: str | None = None
-                        ) -> dict[str, pa.Table]:
+                        columns: list[str] | None = None, kind: str | None = None,
+                        shared: Iterable[str] = ()) -> dict[str, pa.Table]:
         """Done jobs' rows, one Arrow table per job, whatever the layout, checksums checked
         (:func:`campaign.store.reading.read_job_tables`); ``kind`` 'static' reads the own
-        static rows of total jobs that have them."""
-        return read_job_tables(self, table, job_ids, columns, kind)
+        static rows of total jobs that have them; ``shared`` columns (the grid) are decoded
+        once where the files' bytes agree."""
+        return read_job_tables(self, table, job_ids, columns, kind, shared)
 
     def to_xarray(self, kind: str, table: str = "envelopes", **select: Any) -> Any:
         """One kind's rows as xarray (:func:`campaign.store.xarray.to_xarray`)."""

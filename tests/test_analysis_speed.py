@@ -1,0 +1,115 @@
+"""The faster paths of the statistics give the reference paths' numbers exactly.
+
+* The compiled one-pass maxima of :func:`campaign.analysis.amplification.amplification`
+  (``with_daf=False``) against its numpy code: the same float64 division, ties to the first
+  node as ``numpy.argmax``; the reference is the definition of DAF and FDAF (the study's,
+  restated in :mod:`campaign.analysis.amplification`).
+* The grid decoded once (:class:`campaign.store.reading.SharedColumns`): the same tables as a
+  plain read, a file with another grid decoded as its own, and a damaged grid chunk refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from campaign.analysis.amplification import STATIC_FLOOR, amplification
+from campaign.errors import StoreError
+from campaign.physics import kernels
+from campaign.store.layout import parquet_options
+from campaign.store.reading import SharedColumns, read_checked
+
+FIELDS = ("static_max", "static_arg", "total_max", "total_arg", "fdaf", "daf_ref", "daf_max",
+          "daf_arg")
+
+
+def _magnitudes(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Static (T, N) and total (J, T, N) with ties, nodes below the DAF guard, an orientation
+    whose static is below the floor and one with a negative static maximum."""
+    static = rng.integers(0, 6, size=(5, 40)).astype(float)  # integers: many ties
+    static[1] = STATIC_FLOOR / 2  # no DAF or FDAF defined
+    static[2] = -rng.random(40)  # 'hogging' sense of a sagging moment: nothing defined
+    static[3, :20] = 0.004  # below 1 % of the largest: no DAF there
+    total = rng.integers(-2, 9, size=(7, 5, 40)).astype(float)
+    total[:, 4] += rng.random((7, 40))  # distinct values as well
+    return static, total
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_maxima_equal_the_numpy_definition(seed):
+    static, total = _magnitudes(np.random.default_rng(seed))
+    assert kernels.enabled()
+    fast = amplification(static, total, 0.01, with_daf=False)
+    ref = amplification(static, total, 0.01)
+    assert fast.daf is None and ref.daf is not None
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+    # the largest DAF is the largest of the per-node DAF, at its first node
+    filled = np.where(np.isnan(ref.daf), -np.inf, ref.daf)
+    np.testing.assert_array_equal(ref.daf_arg, filled.argmax(axis=-1))
+
+
+def test_without_daf_the_numpy_code_gives_the_same_fields(numpy_kernels):
+    static, total = _magnitudes(np.random.default_rng(5))
+    fast, ref = amplification(static, total, with_daf=False), amplification(static, total)
+    assert fast.daf is None
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+
+
+def test_non_finite_totals_take_the_numpy_code():
+    static, total = _magnitudes(np.random.default_rng(3))
+    total[0, 4, 7] = np.nan
+    fast, ref = amplification(static, total, with_daf=False), amplification(static, total)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+
+
+def _plane_file(path, x: np.ndarray, seed: int) -> None:
+    """A small planes-like file written with the store's writer options."""
+    rng = np.random.default_rng(seed)
+    n = x.size
+    table = pa.table({"x": x, "y": np.repeat(np.arange(n // 4, dtype=float), 4)[:n],
+                      "theta": pa.array(np.arange(n) % 180, pa.int16()),
+                      "mn_max": pa.array(rng.random(n), pa.float32())})
+    pq.write_table(table, path, **parquet_options(table.column_names))
+
+
+def test_shared_grid_reads_the_same_tables_and_decodes_a_different_grid(tmp_path):
+    x = np.tile(np.arange(8, dtype=float) / 2, 50)
+    other = x + 0.25
+    paths = [tmp_path / f"{i}.parquet" for i in range(4)]
+    for i, p in enumerate(paths):
+        _plane_file(p, other if i == 2 else x, i)
+    cols = ["x", "y", "theta", "mn_max"]
+    shared = SharedColumns(["x", "y", "theta"])
+    got = [read_checked(p, None, cols, tmp_path, shared) for p in paths]
+    for p, table in zip(paths, got, strict=True):
+        plain = pq.read_table(p, columns=cols)
+        assert table.column_names == cols
+        for c in cols:
+            assert table.column(c).equals(plain.column(c)), (p.name, c)
+    np.testing.assert_array_equal(got[2].column("x").to_numpy(), other)
+    # the files of the first grid share its decoded columns; the other grid has its own
+    def address(table: pa.Table) -> int:
+        return table.column("x").chunks[0].buffers()[1].address
+
+    assert address(got[1]) == address(got[3]) == address(got[0])
+    assert address(got[2]) != address(got[0])
+
+
+def test_a_damaged_grid_chunk_is_refused_not_reused(tmp_path):
+    x = np.tile(np.arange(8, dtype=float) / 2, 50)
+    first, second = tmp_path / "a.parquet", tmp_path / "b.parquet"
+    _plane_file(first, x, 0)
+    _plane_file(second, x, 1)
+    meta = pq.ParquetFile(second).metadata.row_group(0).column(0)  # the x chunk
+    data = bytearray(second.read_bytes())
+    data[meta.dictionary_page_offset + meta.total_compressed_size - 2] ^= 0xFF  # page data
+    second.write_bytes(bytes(data))
+    shared = SharedColumns(["x", "y", "theta"])
+    read_checked(first, None, ["x", "y", "theta", "mn_max"], tmp_path, shared)
+    with pytest.raises(StoreError, match="b.parquet"):
+        read_checked(second, None, ["x", "y", "theta", "mn_max"], tmp_path, shared)
