@@ -24,6 +24,7 @@ from campaign.analysis.cube import Cube, Scenario, concat_frames, scenario_pairs
 from campaign.analysis.design import design_columns, design_rows, is_upper, over_seeds
 from campaign.analysis.extremes import extreme_value_table
 from campaign.analysis.factors import FactorRows, node_daf_arrays, rows_frame, scenario_factors
+from campaign.analysis.memory import give_back
 from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics, seed_statistics
 from campaign.columns import (
@@ -255,7 +256,13 @@ def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams) -> dict[st
             t_env = _cube(st, "envelopes", block)
             t_pl = None if s_pl is None else _cube(st, "planes", block)
             red.add(Scenario(s_env, t_env, s_pl, t_pl))
-    return _finish(st, sj, red, s_env)
+            del t_env, t_pl
+            give_back()  # the block's arrays and tables
+    try:
+        return _finish(st, sj, red, s_env)
+    finally:
+        del red
+        give_back()
 
 
 def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube) -> dict[str, pd.DataFrame]:

@@ -18,6 +18,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from campaign.analysis.memory import give_back
 from campaign.store.atomic import atomic_write_bytes, fsync_dir
 
 MANIFEST = "manifest.json"
@@ -76,6 +77,7 @@ class TableSink:
                 raise ValueError(f"stats table {name}: a part has other columns")
             writer.write_table(pa.Table.from_pandas(frame, schema=writer.schema,
                                                     preserve_index=False))
+        give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:
         """Close every table (an empty one for a table without parts), rename them into place,
