@@ -195,8 +195,10 @@ class _Reductions:
             self.planes[c] = block if have is None else pick(have, block)
 
     def factor_frame(self) -> pd.DataFrame:
-        """The scenario's factor rows, in the order of the all-in-memory computation."""
-        return rows_frame([f for block in self.factors for f in block])
+        """The scenario's factor rows, in the order of the all-in-memory computation (once:
+        the pieces are let go as the frame is made)."""
+        pieces, self.factors = [f for block in self.factors for f in block], []
+        return rows_frame(pieces)
 
     def env_over_seeds(self) -> dict[str, np.ndarray]:
         """Design envelope columns over all seeds (or their quantile)."""
