@@ -113,3 +113,11 @@ def test_a_damaged_grid_chunk_is_refused_not_reused(tmp_path):
     read_checked(first, None, ["x", "y", "theta", "mn_max"], tmp_path, shared)
     with pytest.raises(StoreError, match="b.parquet"):
         read_checked(second, None, ["x", "y", "theta", "mn_max"], tmp_path, shared)
+
+
+def test_a_non_finite_static_takes_the_numpy_code():
+    static, total = _magnitudes(np.random.default_rng(4))
+    static[0, 3] = np.inf
+    fast, ref = amplification(static, total, with_daf=False), amplification(static, total)
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)

@@ -78,19 +78,19 @@ def amplification(
     if static.ndim != 2 or total.shape[1:] != static.shape:
         raise ValueError(f"shapes static (T, N) and total (J, T, N) needed: {static.shape}, "
                          f"{total.shape}")
-    if not with_daf and kernels.enabled() and np.isfinite(total).all():
-        return _compiled(static, total, rel_tol)
+    if not with_daf and kernels.enabled():
+        fast = _compiled(static, total, rel_tol)
+        if fast is not None:
+            return fast
     s_arg = static.argmax(axis=-1)
     s_max = np.take_along_axis(static, s_arg[:, None], axis=-1)[:, 0]
     t_arg = total.argmax(axis=-1)
     t_max = np.take_along_axis(total, t_arg[..., None], axis=-1)[..., 0]
     defined = s_max > STATIC_FLOOR
     valid = defined[:, None] & (static >= rel_tol * s_max[:, None])
-    rows = np.arange(static.shape[0])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = total / static
-        fdaf = np.where(defined, t_max / s_max, np.nan)
-        daf_ref = np.where(defined, total[:, rows, s_arg] / s_max, np.nan)
+    fdaf, daf_ref = _reference_ratios(total, s_max, s_arg, t_max)
     # where valid the static is > 0 and the totals are finite (solver-checked): ratio is finite
     filled = np.where(valid, ratio, -np.inf)
     d_arg = filled.argmax(axis=-1)
@@ -111,18 +111,28 @@ def amplification(
     )
 
 
-def _compiled(static: np.ndarray, total: np.ndarray, rel_tol: float) -> Amplification:
-    """:func:`amplification` without ``daf``, from the compiled one-pass maxima (same values)."""
+def _reference_ratios(total: np.ndarray, s_max: np.ndarray, s_arg: np.ndarray,
+                      t_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """FDAF and DAF at the reference node (J, T); NaN where the static maximum is not above
+    :data:`STATIC_FLOOR`."""
+    defined = s_max > STATIC_FLOOR
+    rows = np.arange(s_max.size)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (np.where(defined, t_max / s_max, np.nan),
+                np.where(defined, total[:, rows, s_arg] / s_max, np.nan))
+
+
+def _compiled(static: np.ndarray, total: np.ndarray, rel_tol: float) -> Amplification | None:
+    """:func:`amplification` without ``daf``, from the compiled one-pass maxima (same values);
+    None when a magnitude is not finite (the numpy code then decides)."""
     from campaign.analysis.compiled import amplification_maxima
 
-    s_max, s_arg, t_max, t_arg, d_max, d_arg = amplification_maxima(
+    finite, s_max, s_arg, t_max, t_arg, d_max, d_arg = amplification_maxima(
         np.ascontiguousarray(static), np.ascontiguousarray(total), float(rel_tol),
         STATIC_FLOOR)
-    defined = s_max > STATIC_FLOOR
-    rows = np.arange(static.shape[0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fdaf = np.where(defined, t_max / s_max, np.nan)
-        daf_ref = np.where(defined, total[:, rows, s_arg] / s_max, np.nan)
+    if not finite:
+        return None
+    fdaf, daf_ref = _reference_ratios(total, s_max, s_arg, t_max)
     return Amplification(
         static_max=s_max, static_arg=s_arg, total_max=t_max, total_arg=t_arg, fdaf=fdaf,
         daf_ref=daf_ref, daf=None, daf_max=np.where(np.isfinite(d_max), d_max, np.nan),

@@ -16,21 +16,25 @@ import numpy as np
 @numba.njit(cache=True, nogil=True)
 def amplification_maxima(static: np.ndarray, total: np.ndarray, rel_tol: float,
                          floor: float) -> tuple[np.ndarray, ...]:
-    """Static (T, N) and total (J, T, N) magnitudes, both finite -> s_max, s_arg (T,), and
-    t_max, t_arg, d_max, d_arg (J, T): d_max is -inf (d_arg 0) where no DAF is defined."""
+    """Static (T, N) and total (J, T, N) magnitudes -> finite, s_max, s_arg (T,), and t_max,
+    t_arg, d_max, d_arg (J, T): d_max is -inf (d_arg 0) where no DAF is defined. ``finite`` is
+    False (and the rest unset) when a magnitude is NaN or infinite: ``argmax`` would take the
+    NaN, these comparisons would not."""
     n_j, n_t, n_n = total.shape
     s_max = np.empty(n_t)
     s_arg = np.zeros(n_t, dtype=np.int64)
-    for t in range(n_t):
-        best = static[t, 0]
-        for n in range(1, n_n):
-            if static[t, n] > best:
-                best, s_arg[t] = static[t, n], n
-        s_max[t] = best
     t_max = np.empty((n_j, n_t))
     t_arg = np.zeros((n_j, n_t), dtype=np.int64)
     d_max = np.full((n_j, n_t), -np.inf)
     d_arg = np.zeros((n_j, n_t), dtype=np.int64)
+    for t in range(n_t):
+        best = static[t, 0]
+        for n in range(n_n):
+            if not np.isfinite(static[t, n]):
+                return False, s_max, s_arg, t_max, t_arg, d_max, d_arg
+            if static[t, n] > best:
+                best, s_arg[t] = static[t, n], n
+        s_max[t] = best
     for t in range(n_t):
         defined = s_max[t] > floor
         limit = rel_tol * s_max[t]
@@ -38,6 +42,8 @@ def amplification_maxima(static: np.ndarray, total: np.ndarray, rel_tol: float,
             best, arg, d_best, d_at = total[j, t, 0], 0, -np.inf, 0
             for n in range(n_n):
                 v = total[j, t, n]
+                if not np.isfinite(v):
+                    return False, s_max, s_arg, t_max, t_arg, d_max, d_arg
                 if v > best:
                     best, arg = v, n
                 if defined and static[t, n] >= limit:
@@ -46,4 +52,4 @@ def amplification_maxima(static: np.ndarray, total: np.ndarray, rel_tol: float,
                         d_best, d_at = ratio, n
             t_max[j, t], t_arg[j, t] = best, arg
             d_max[j, t], d_arg[j, t] = d_best, d_at
-    return s_max, s_arg, t_max, t_arg, d_max, d_arg
+    return True, s_max, s_arg, t_max, t_arg, d_max, d_arg

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from campaign.columns import PLANE_MOMENTS
-from campaign.report.tables import LABELS, SUMMARY_MOMENTS, varying_columns
+from campaign.report.tables import LABELS, SUMMARY_MOMENTS, present_moments, varying_columns
 
 STUDY_SPEED = 20.0
 """Speed (m/s) of the contour maps: the scenario speed nearest to it (the study's Figs 6-8)."""
@@ -148,7 +148,7 @@ def daf_box_figure(factors: pd.DataFrame, quantity: str, code_factor: float) -> 
     """Box plots over seeds of a factor per scenario, one panel per moment type."""
     f = factors[factors["theta"].isna() & factors["moment"].isin(SUMMARY_MOMENTS)]
     cols = varying_columns(f)
-    moments = [m for m in SUMMARY_MOMENTS if m in set(f["moment"].unique())]
+    moments = present_moments(f)
     fig, axes = panel_grid(len(moments))
     for ax, m in zip(axes, moments, strict=False):
         groups = f[f["moment"] == m].groupby(cols, dropna=False, sort=True, observed=True)
@@ -177,7 +177,7 @@ def speed_figure(s: pd.DataFrame, ylabel: str, code_factor: float | None, title:
     ``p95``. With a ``code_factor``: a red dashed line at it, a filled marker where the 95th
     percentile stays below it and a red cross where it does not.
     """
-    moments = [m for m in SUMMARY_MOMENTS if m in set(s["moment"].unique())]
+    moments = present_moments(s)
     fig, axes = panel_grid(len(moments))
     lines = _line_groups(s)
     keys = [k for k, _ in s.groupby(lines, dropna=False, sort=True, observed=True)]

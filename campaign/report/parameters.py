@@ -19,7 +19,13 @@ from scipy import stats as sps
 from campaign.columns import is_swept_column, key_label
 from campaign.report.figures import panel_grid, series_colours
 from campaign.report.findings import scenario_label
-from campaign.report.tables import LABELS, SUMMARY_MOMENTS, scenario_columns, varying_columns
+from campaign.report.tables import (
+    LABELS,
+    SUMMARY_MOMENTS,
+    present_moments,
+    scenario_columns,
+    varying_columns,
+)
 
 QUANTITIES = {"fdaf": "FDAF", "daf_ref": "DAF at the reference node"}
 """Per-crossing factors shown against the parameters (column -> name)."""
@@ -53,7 +59,7 @@ def key_figure(summary: pd.DataFrame, key: str, quantity: str, code_factor: floa
     crossings (light), the code factor dashed red. A numeric key is an axis; a categorical
     key puts its categories side by side."""
     s = _over_theta(summary, quantity)
-    moments = [m for m in SUMMARY_MOMENTS if m in set(s["moment"].unique())]
+    moments = present_moments(s)
     lines = [k for k in varying_columns(s) if k != key and s[k].nunique(dropna=False) > 1]
     if not lines:
         lines = ["path"]
@@ -118,7 +124,7 @@ def rank_correlations(drawn: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     (:func:`scipy.stats.spearmanr`; blank for fewer than ``MIN_PAIRS`` pairs or a constant)."""
     rows = []
     for q in QUANTITIES:
-        for m in [m for m in SUMMARY_MOMENTS if m in set(drawn["moment"].unique())]:
+        for m in present_moments(drawn):
             g = drawn[drawn["moment"] == m]
             for k in keys:
                 if not numeric(g[k]):
@@ -139,7 +145,7 @@ def random_figure(drawn: pd.DataFrame, key: str, quantity: str, code_factor: flo
     """Per-crossing factor against random parameter ``key``, one panel per moment type:
     points (one per crossing), the least-squares line through them, the code factor dashed
     red, Spearman's rho and its p-value in each panel's title."""
-    moments = [m for m in SUMMARY_MOMENTS if m in set(drawn["moment"].unique())]
+    moments = present_moments(drawn)
     fig, axes = panel_grid(len(moments))
     for ax, m in zip(axes, moments, strict=False):
         g = drawn[drawn["moment"] == m]

@@ -24,6 +24,12 @@ RATIO_COLUMNS = ("daf_mean", "daf_p95", "fdaf_mean", "fdaf_p95", "fdaf_ci_low", 
 """Ratio columns of the summary table, left empty for a small moment."""
 
 
+def present_moments(frame: pd.DataFrame) -> list[str]:
+    """The moment types of :data:`SUMMARY_MOMENTS` that ``frame`` has rows of, in that order."""
+    have = set(frame["moment"].unique())  # unique first: a large frame has millions of rows
+    return [m for m in SUMMARY_MOMENTS if m in have]
+
+
 def scenario_columns(frame: pd.DataFrame) -> list[str]:
     """Scenario key columns of a table."""
     return scenario_keys(frame.columns)
