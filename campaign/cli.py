@@ -327,8 +327,9 @@ def report(
     backend: Annotated[
         str | None,
         typer.Option(help="Where the statistics run: 'local' (this process) or 'dask' (one "
-                          "task per scenario; the workers read the store, so it must be on a "
-                          "file system they share). Results are identical."),
+                          "task per scenario; the workers read the store and write each "
+                          "scenario's tables under stats/, so it must be on a file system they "
+                          "share). Results are identical."),
     ] = None,
     scheduler: Annotated[
         str | None,

@@ -6,20 +6,28 @@
   restated in :mod:`campaign.analysis.amplification`).
 * The grid decoded once (:class:`campaign.store.reading.SharedColumns`): the same tables as a
   plain read, a file with another grid decoded as its own, and a damaged grid chunk refused.
+* The group numbers of the seed statistics (:func:`campaign.analysis.statistics.group_codes`)
+  against pandas' ``groupby(...).ngroup()``; factor rows with per-orientation columns held once
+  (:func:`campaign.analysis.factors.rows_frame`) against the same rows written out per job;
+  job records sharing equal ``params`` (:func:`campaign.store.store.share_params`).
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 from campaign.analysis.amplification import STATIC_FLOOR, amplification
+from campaign.analysis.factors import FactorRows, rows_frame
+from campaign.analysis.statistics import group_codes
 from campaign.errors import StoreError
 from campaign.physics import kernels
 from campaign.store.layout import parquet_options
 from campaign.store.reading import SharedColumns, read_checked
+from campaign.store.store import share_params
 
 FIELDS = ("static_max", "static_arg", "total_max", "total_arg", "fdaf", "daf_ref", "daf_max",
           "daf_arg")
@@ -121,3 +129,47 @@ def test_a_non_finite_static_takes_the_numpy_code():
     fast, ref = amplification(static, total, with_daf=False), amplification(static, total)
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(fast, name), getattr(ref, name), err_msg=name)
+
+
+def test_group_codes_number_the_groups_as_pandas_does():
+    # Strings, floats with NaN, integers and missing labels: the same numbering as the
+    # group-by (sorted keys, a missing key last), so the bootstrap sees the same samples.
+    rng = np.random.default_rng(5)
+    n = 5000
+    frame = pd.DataFrame({
+        "path": rng.choice(["1", "2", "10"], n),
+        "speed": rng.choice([15.0, 20.0, 25.0], n),
+        "road": pd.array(rng.choice(["A", "B", None], n), dtype="str"),
+        "seed": rng.integers(0, 4, n),
+        "theta": np.where(rng.random(n) < 0.2, np.nan, rng.integers(0, 180, n).astype(float)),
+    })
+    by = list(frame.columns)
+    want = frame.groupby(by, dropna=False, sort=True, observed=True).ngroup().to_numpy()
+    assert np.array_equal(group_codes(frame, by), want)
+    assert np.array_equal(group_codes(frame, ["theta"]),
+                          frame.groupby("theta", dropna=False, sort=True).ngroup().to_numpy())
+
+
+def test_per_orientation_columns_are_tiled_per_job():
+    # A column of `repeat` values (the static maxima per orientation) stands for the same
+    # values in every job; the frame equals the one of columns written out per job.
+    meta = pd.DataFrame({"job_id": ["a", "b", "c"], "seed": [0, 1, 2]})
+    theta, static = np.array([0.0, 1.0]), np.array([5.0, 6.0])
+    total = np.arange(6.0)
+    short = rows_frame([FactorRows(meta, 2, {"moment": "m", "theta": theta, "static": static,
+                                             "total": total})])
+    full = rows_frame([FactorRows(meta, 2, {"moment": "m", "theta": np.tile(theta, 3),
+                                            "static": np.tile(static, 3), "total": total})])
+    pd.testing.assert_frame_equal(short, full, check_exact=True)
+    assert short["static"].tolist() == [5.0, 6.0] * 3 and short["job_id"].tolist() == list("aabbcc")
+
+
+def test_records_share_equal_params():
+    # Equal parameter mappings are held once; different ones stay apart; the records' values
+    # are unchanged.
+    recs = [{"job_id": str(i), "params": {"bridge": {"span": 9.0 + (i % 2)}}} for i in range(6)]
+    recs.append({"job_id": "x"})
+    shared = list(share_params(dict(r, params=dict(r["params"])) if "params" in r else dict(r)
+                               for r in recs))
+    assert shared == recs
+    assert len({id(r["params"]) for r in shared if "params" in r}) == 2

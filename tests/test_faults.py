@@ -15,6 +15,7 @@ lifts wheels off the road (tests/test_interaction.py shows that case on its own)
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -28,7 +29,7 @@ from typer.testing import CliRunner
 
 from campaign import api
 from campaign import engine as real_engine
-from campaign.analysis.tables import StatsTables, compute_stats
+from campaign.analysis.tables import StatsTables, compute_stats, stats_current
 from campaign.cli import app
 from campaign.config import validate_config
 from campaign.engine import Envelopes
@@ -178,6 +179,15 @@ def reference(tmp_path_factory) -> Path:
     return ref
 
 
+@pytest.fixture(scope="module")
+def fewer(tmp_path_factory) -> Path:
+    """A launch of one seed fewer, with its statistics: stale statistics for the reference."""
+    store = tmp_path_factory.mktemp("fewer") / "store"
+    api.launch(SMOKE, jobs=1, seeds=SEEDS - 1, store=store, progress=False)
+    compute_stats(store)
+    return store
+
+
 @pytest.mark.parametrize("name", list(LAUNCH_KILLS))
 def test_launch_killed_then_verified_and_resumed_to_the_same_content(tmp_path, reference, name):
     store = tmp_path / "store"
@@ -212,13 +222,13 @@ def _stats_tables(store: Path) -> dict[str, pd.DataFrame]:
 @pytest.mark.parametrize("stale", [False, True], ids=["fresh", "over-stale-stats"])
 @pytest.mark.parametrize("name", list(STATS_KILLS))
 def test_statistics_killed_then_verified_and_recomputed_to_the_same_tables(
-    tmp_path, reference, name, stale
+    tmp_path, reference, fewer, name, stale
 ):
-    store = tmp_path / "store"
-    if stale:  # statistics of fewer jobs exist, then the campaign grows
-        api.launch(SMOKE, jobs=1, seeds=SEEDS - 1, store=store, progress=False)
-        compute_stats(store)
-    api.launch(SMOKE, jobs=1, seeds=SEEDS, store=store, progress=False)
+    store = tmp_path / "store"  # the reference's results, without its statistics
+    shutil.copytree(reference, store, ignore=shutil.ignore_patterns("stats"))
+    if stale:  # statistics of fewer jobs exist (the campaign has grown since)
+        shutil.copytree(fewer / "stats", store / "stats")
+        assert not stats_current(store)
     _killed("stats", STATS_KILLS[name], [str(store)])
     report = verify_store(store)
     assert report.ok, str(report)

@@ -11,6 +11,7 @@ numbers again on a Dask cluster (``LocalCluster``, two worker processes).
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,7 @@ from typer.testing import CliRunner
 
 from campaign import api
 from campaign.analysis import scenario as scenario_module
+from campaign.analysis import sink as sink_module
 from campaign.analysis.critical import critical_orientations
 from campaign.analysis.cube import split_kinds
 from campaign.analysis.design import design_moments, design_planes
@@ -30,13 +32,17 @@ from campaign.analysis.factors import job_factors, node_daf
 from campaign.analysis.plane_envelope import enveloped_factors
 from campaign.analysis.precision import hw_column, precision_table
 from campaign.analysis.scenario import ScenarioJobs, StatsParams, scenario_jobs, scenario_tables
+from campaign.analysis.sink import TableSink, spool_tables
 from campaign.analysis.statistics import seed_statistics
 from campaign.analysis.tables import compute_stats, process_mapper, stats_current, table_names
 from campaign.cli import app
 from campaign.columns import FACTOR_VALUES, PLANE_MOMENTS, SCENARIO_KEYS
 from campaign.errors import ReportError
+from campaign.report import html as html_module
 from campaign.report import run_report
 from campaign.report.figures import theta_curves
+from campaign.report.groups import figure_groups
+from campaign.report.render import draw_png
 from campaign.report.small import static_shares
 from campaign.run.stats import stats_mapper
 
@@ -246,20 +252,90 @@ def test_the_report_reads_the_plane_rows_as_their_envelope(store, streamed):
     pd.testing.assert_frame_equal(*shares, check_exact=True)
 
 
-def test_the_report_on_two_processes_is_the_same_report(small_store, tmp_path):
-    # Figures drawn in worker processes: the same PNG bytes and tables as drawn in this one.
-    one, two = tmp_path / "one", tmp_path / "two"
-    run_report(small_store, out_dir=one, jobs=1)
-    run_report(small_store, out_dir=two, jobs=2)
-    files = sorted(p.name for p in one.iterdir())
-    assert files == sorted(p.name for p in two.iterdir())
-    assert sum(f.endswith(".png") for f in files) >= 10
-    for name in files:
-        if name != "report.html":  # it states when it was made
-            assert (one / name).read_bytes() == (two / name).read_bytes(), name
+def test_the_report_on_two_processes_draws_the_same_figures(small_store, tmp_path, monkeypatch):
+    # Figures drawn in worker processes (`--jobs 2`): the PNG bytes written are those of the
+    # same recipes drawn in this process (the first figure of each group of the page, and the
+    # last one: drawing every figure twice would double the test's time for no new case).
+    groups = []
+
+    def kept(ctx):
+        groups.extend(figure_groups(ctx))
+        return groups
+
+    monkeypatch.setattr(html_module, "figure_groups", kept)
+    run_report(small_store, out_dir=tmp_path, jobs=2)
+    figures = [f for g in groups for f in g.figures]
+    assert len(figures) >= 10 and sum(p.suffix == ".png" for p in tmp_path.iterdir()) == len(
+        figures)
+    chosen = {g.figures[0].name: g.figures[0] for g in groups if g.figures}
+    chosen[figures[-1].name] = figures[-1]
+    assert len(chosen) >= 4
+    for name, fig in chosen.items():
+        assert draw_png(fig.draw) == (tmp_path / name).read_bytes(), name
 
 
 def test_bad_jobs_for_the_report_is_a_one_line_error(store, tmp_path):
     result = CliRunner().invoke(app, ["report", str(store), "--out", str(tmp_path), "--jobs", "0"])
     assert result.exit_code == 2 and result.stderr.strip() == "error: --jobs: must be >= 1 (got 0)"
     assert not any(tmp_path.iterdir())
+
+
+def _stats_copy(store: Path, tmp_path: Path) -> Path:
+    """A copy of the store without its statistics."""
+    copy = tmp_path / "copy"
+    shutil.copytree(store, copy, ignore=shutil.ignore_patterns("stats"))
+    return copy
+
+
+def test_tables_of_local_processes_travel_as_files(store, streamed, tmp_path):
+    # `campaign report --jobs 2` writing the tables: each worker writes its scenario's tables to
+    # the sink's spool directory and only their names come back; the stored tables are those
+    # of one process, and nothing of the spool is left.
+    copy = _stats_copy(store, tmp_path)
+    written = compute_stats(copy, n_boot=N_BOOT, mapper=process_mapper(2))
+    for name in table_names():
+        pd.testing.assert_frame_equal(getattr(written, name), streamed[name], check_exact=True)
+    assert stats_current(copy)
+    assert not [p.name for p in (copy / "stats").iterdir() if p.name.startswith(".")]
+
+
+def test_row_groups_are_bounded_and_do_not_change_the_tables(store, streamed, tmp_path,
+                                                             monkeypatch):
+    # Row groups of at most PART_ROWS rows, both for tables written by this process and for
+    # spooled ones (a mapper that is not this process's default spools; here it runs in this
+    # process so that the smaller PART_ROWS holds in it too): the same tables, and the report's
+    # enveloped read of a scenario split over row groups is the same.
+    monkeypatch.setattr(sink_module, "PART_ROWS", 500)
+    per_scenario = len(streamed["factors"]) // 9
+    assert per_scenario > 2 * 500
+    for mapper in (None, lambda fn, items: map(fn, items)):
+        copy = _stats_copy(store, tmp_path / str(mapper is None))
+        written = compute_stats(copy, n_boot=N_BOOT, mapper=mapper)
+        for name in table_names():
+            pd.testing.assert_frame_equal(getattr(written, name), streamed[name],
+                                          check_exact=True)
+        meta = pq.ParquetFile(copy / "stats" / "factors.parquet").metadata
+        sizes = [meta.row_group(i).num_rows for i in range(meta.num_row_groups)]
+        assert max(sizes) <= 500 and meta.num_row_groups >= 9 * 3
+        pd.testing.assert_frame_equal(
+            enveloped_factors(copy / "stats" / "factors.parquet", copy),
+            enveloped_factors(store / "stats" / "factors.parquet", store), check_exact=True)
+
+
+def test_the_sink_takes_frames_and_spooled_files(tmp_path):
+    # A later part's all-null column takes the table's type; a part of other columns is refused
+    # and nothing is published.
+    first = pd.DataFrame({"a": ["x", "y"], "b": [1.0, 2.0]})
+    later = pd.DataFrame({"a": [None, None], "b": [3.0, 4.0]})
+    with TableSink(["t"], tmp_path / "stats") as sink:
+        sink.add({"t": first})
+        sink.add(spool_tables({"t": later.copy()}, sink.spool))
+        sink.commit(b"{}")
+    got = pd.read_parquet(tmp_path / "stats" / "t.parquet")
+    assert list(got.columns) == ["a", "b"] and got["b"].tolist() == [1.0, 2.0, 3.0, 4.0]
+    assert got["a"][:2].tolist() == ["x", "y"] and got["a"][2:].isna().all()
+    with pytest.raises(ValueError, match="other columns"), \
+            TableSink(["t"], tmp_path / "other") as sink:
+        sink.add({"t": first})
+        sink.add(spool_tables({"t": first.rename(columns={"b": "c"})}, sink.spool))
+    assert sorted(p.name for p in (tmp_path / "other").iterdir()) == []

@@ -41,7 +41,8 @@ class FactorRows:
         Rows per job (orientations).
     columns : dict
         The rows' own columns in order: ``moment`` (one label) and arrays of
-        ``len(meta) * repeat`` values.
+        ``len(meta) * repeat`` values, or of ``repeat`` values when they are the same for every
+        job (per orientation: the static maxima and their nodes).
     """
 
     meta: pd.DataFrame
@@ -49,9 +50,23 @@ class FactorRows:
     columns: dict
 
 
+def _joined(pieces: list[FactorRows], name: str) -> np.ndarray | pd.api.extensions.ExtensionArray:
+    """One column of the pieces' rows (the pieces' arrays of it are let go as it is made)."""
+    parts = [p.columns.pop(name) for p in pieces]
+    if isinstance(parts[0], str):
+        sizes = [len(p.meta) * p.repeat for p in pieces]
+        return pd.array(np.repeat(np.array(parts, dtype=object), sizes), dtype="str")
+    return np.concatenate([np.tile(a, len(p.meta)) if a.size == p.repeat else a
+                           for a, p in zip(parts, pieces, strict=True)])
+
+
 def rows_frame(pieces: list[FactorRows]) -> pd.DataFrame:
     """One frame of factor rows, in the pieces' order: each job's key columns ``repeat``
-    times, then the pieces' columns (built once: a frame per piece cost more than its rows)."""
+    times, then the pieces' columns (built once: a frame per piece cost more than its rows).
+
+    The pieces' columns are emptied as the frame is made, and the frame holds the joined
+    arrays without a further copy, so the peak is about one frame's size.
+    """
     if not pieces:
         return pd.DataFrame()
     metas = list({id(p.meta): p.meta for p in pieces}.values())
@@ -59,27 +74,22 @@ def rows_frame(pieces: list[FactorRows]) -> pd.DataFrame:
     take = np.concatenate([start[id(p.meta)] + np.repeat(np.arange(len(p.meta)), p.repeat)
                            for p in pieces])
     meta = concat_frames(metas).iloc[take].reset_index(drop=True)
-    sizes = [len(p.meta) * p.repeat for p in pieces]
-    own = {}
-    for name in pieces[0].columns:
-        parts = [p.columns[name] for p in pieces]
-        own[name] = (pd.array(np.repeat(np.array(parts, dtype=object), sizes), dtype="str")
-                     if isinstance(parts[0], str) else np.concatenate(parts))
-    return pd.DataFrame({**{c: meta[c] for c in meta.columns}, **own}, index=meta.index)
+    own = {name: _joined(pieces, name) for name in list(pieces[0].columns)}
+    return pd.DataFrame({**{c: meta[c] for c in meta.columns}, **own}, index=meta.index,
+                        copy=False)
 
 
 def _factor_rows(
     cube: Cube, moment: str, theta: np.ndarray, amp: Amplification, sign: float
 ) -> FactorRows:
     """One row per job and orientation of an :class:`Amplification`."""
-    n_j, n_t = amp.total_max.shape
     d_ok = np.isfinite(amp.daf_max).ravel()
-    return FactorRows(cube.meta, n_t, dict(
+    return FactorRows(cube.meta, amp.total_max.shape[1], dict(
         moment=moment,
-        theta=np.tile(theta, n_j),
-        static_max=np.tile(sign * amp.static_max, n_j),
-        static_x=np.tile(cube.x[amp.static_arg], n_j),
-        static_y=np.tile(cube.y[amp.static_arg], n_j),
+        theta=theta,
+        static_max=sign * amp.static_max,
+        static_x=cube.x[amp.static_arg],
+        static_y=cube.y[amp.static_arg],
         total_max=sign * amp.total_max.ravel(),
         total_x=cube.x[amp.total_arg].ravel(),
         total_y=cube.y[amp.total_arg].ravel(),
@@ -180,11 +190,11 @@ def scenario_node_daf(
     out = []
     for m, (st, tt, daf, sign) in node_daf_arrays(static, total, rel_tol, over_theta).items():
         theta = np.array([np.nan]) if over_theta else total.theta
-        n_j, n_t, n_n = tt.shape
+        _, n_t, n_n = tt.shape
         out.append(rows_frame([FactorRows(total.meta, n_t * n_n, dict(
-            moment=m, theta=np.tile(np.repeat(theta, n_n), n_j),
-            x=np.tile(total.x, n_j * n_t), y=np.tile(total.y, n_j * n_t),
-            static=np.tile(sign * st.ravel(), n_j), total=sign * tt.ravel(), daf=daf.ravel(),
+            moment=m, theta=np.repeat(theta, n_n), x=np.tile(total.x, n_t),
+            y=np.tile(total.y, n_t), static=sign * st.ravel(), total=sign * tt.ravel(),
+            daf=daf.ravel(),
         ))]))
     return out
 

@@ -2,15 +2,23 @@
 each scenario's tables arrive, published whole or not at all.
 
 Each table is written to a temporary file (a dot name in the same directory) with a
-``pyarrow.parquet.ParquetWriter``, one row group per part; :meth:`TableSink.commit` closes and
-fsyncs them, renames them into place and writes the manifest last. The manifest is removed
-first, so a computation killed at any point leaves tables that no reader takes for current.
+``pyarrow.parquet.ParquetWriter``, in row groups of at most ``PART_ROWS`` rows (a scenario's
+part is one or more of them); :meth:`TableSink.commit` closes and fsyncs them, renames them into
+place and writes the manifest last. The manifest is removed first, so a computation killed at
+any point leaves tables that no reader takes for current.
+
+A part arrives either as a DataFrame or as a Parquet file a worker process wrote into the
+sink's spool directory (:func:`spool_tables`; a dot directory in ``stats/``, removed with the
+temporary files): the worker's tables then travel as file names, and this process copies them
+a row group at a time, so its memory does not grow with a scenario's size.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import uuid
+from collections.abc import Iterator
 from pathlib import Path
 from types import TracebackType
 
@@ -22,15 +30,70 @@ from campaign.analysis.memory import give_back
 from campaign.store.atomic import atomic_write_bytes, fsync_dir
 
 MANIFEST = "manifest.json"
+PART_ROWS = 1 << 17
+"""Rows per row group of a written table (131,072; about 20 MB of the factors table in
+memory), so a part is converted, and later read back, a bounded slice at a time."""
+
+Part = pd.DataFrame | Path
+"""A table's part: its rows, or a spooled Parquet file of them (:func:`spool_tables`)."""
 
 
-def _schema(frame: pd.DataFrame) -> pa.Schema:
-    """The Arrow schema of a table's first part (an all-null column is taken as text)."""
-    schema = pa.Table.from_pandas(frame, preserve_index=False).schema
+def _arrow_schema(schema: pa.Schema) -> pa.Schema:
+    """A table's schema as its first part gives it (an all-null column is taken as text)."""
     for i, fld in enumerate(schema):
         if pa.types.is_null(fld.type):
             schema = schema.set(i, fld.with_type(pa.string()))
     return schema
+
+
+def _frame_schema(frame: pd.DataFrame) -> pa.Schema:
+    """The Arrow schema of a frame's columns (inferred without converting them)."""
+    return pa.Schema.from_pandas(frame, preserve_index=False)
+
+
+def _slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]:
+    """A frame as Arrow tables of at most ``PART_ROWS`` rows (in ``schema`` when given)."""
+    for start in range(0, len(frame), PART_ROWS):
+        yield pa.Table.from_pandas(frame.iloc[start : start + PART_ROWS], schema=schema,
+                                   preserve_index=False)
+
+
+def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
+    """A spooled part's rows, a row group at a time, cast to the table's schema."""
+    pf = pq.ParquetFile(path)
+    try:
+        for i in range(pf.num_row_groups):
+            yield pf.read_row_group(i).cast(schema)
+    finally:
+        pf.close()
+
+
+def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[str]
+                 ) -> dict[str, Path]:
+    """Write a scenario's tables to Parquet files in a sink's spool directory (in a worker
+    process; each frame is let go once written); the files, by table name.
+
+    Parameters
+    ----------
+    tables : dict of DataFrame
+        The tables (emptied as they are written).
+    directory : path
+        :attr:`TableSink.spool`.
+    """
+    out = {}
+    tag = uuid.uuid4().hex
+    for name in list(tables):
+        frame = tables.pop(name)
+        if frame is None or frame.empty:
+            continue
+        path = Path(directory) / f"{tag}.{name}.parquet"
+        with pq.ParquetWriter(path, _frame_schema(frame)) as writer:
+            for part in _slices(frame, writer.schema):
+                writer.write_table(part)
+        out[name] = path
+        del frame
+        give_back()
+    return out
 
 
 class TableSink:
@@ -54,29 +117,46 @@ class TableSink:
         """The temporary file of a table."""
         return self.directory / f".{name}.parquet.{self.tag}.tmp"
 
+    @property
+    def spool(self) -> Path:
+        """The directory workers write their parts to (:func:`spool_tables`)."""
+        return self.directory / f".spool.{self.tag}"
+
     def __enter__(self) -> TableSink:
         self.directory.mkdir(parents=True, exist_ok=True)
         (self.directory / MANIFEST).unlink(missing_ok=True)
+        self.spool.mkdir()
         return self
 
-    def add(self, parts: dict[str, pd.DataFrame]) -> None:
-        """Append a part of some tables (empty parts are skipped).
+    def _writer(self, name: str, schema: pa.Schema) -> pq.ParquetWriter:
+        """The table's writer (opened with its first part's schema); a part of other columns
+        is refused."""
+        writer = self.writers.get(name)
+        if writer is None:
+            writer = self.writers[name] = pq.ParquetWriter(self._tmp(name), _arrow_schema(schema))
+        if schema.names != writer.schema.names:
+            raise ValueError(f"stats table {name}: a part has other columns")
+        return writer
+
+    def add(self, parts: dict[str, Part]) -> None:
+        """Append a part of some tables (empty parts are skipped; a spooled file is removed
+        once copied).
 
         Raises
         ------
         ValueError
             A part whose columns differ from the table's first part.
         """
-        for name, frame in parts.items():
-            if frame is None or frame.empty:
-                continue
-            writer = self.writers.get(name)
-            if writer is None:
-                writer = self.writers[name] = pq.ParquetWriter(self._tmp(name), _schema(frame))
-            if list(frame.columns) != writer.schema.names:
-                raise ValueError(f"stats table {name}: a part has other columns")
-            writer.write_table(pa.Table.from_pandas(frame, schema=writer.schema,
-                                                    preserve_index=False))
+        for name, part in parts.items():
+            if isinstance(part, Path):
+                writer = self._writer(name, pq.read_schema(part))
+                for piece in _file_slices(part, writer.schema):
+                    writer.write_table(piece)
+                part.unlink()
+            elif part is not None and not part.empty:
+                writer = self._writer(name, _frame_schema(part))
+                for piece in _slices(part, writer.schema):
+                    writer.write_table(piece)
         give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:
@@ -101,3 +181,4 @@ class TableSink:
         self.writers.clear()
         for name in self.names:
             self._tmp(name).unlink(missing_ok=True)
+        shutil.rmtree(self.spool, ignore_errors=True)

@@ -3,9 +3,12 @@ written table by table as each scenario finishes (atomically, the manifest last)
 the set of finished jobs (or the parameters) change.
 
 Each scenario is one task (:func:`campaign.analysis.scenario.scenario_tables`); ``mapper`` runs
-the tasks (default: one after the other in this process; :mod:`campaign.run.stats` maps them on
-a Dask cluster) and must give their results in order, so the tables are the same wherever the
-tasks ran. Only one scenario's tables are held at a time.
+the tasks (default: one after the other in this process; :func:`process_mapper` on local
+processes, :mod:`campaign.run.stats` on a Dask cluster) and must give their results in order, so
+the tables are the same wherever the tasks ran. Only one scenario's tables are held at a time;
+when the tables are written and the tasks run in other processes, each task writes its tables to
+the sink's spool directory (:func:`campaign.analysis.sink.spool_tables`) and only the file names
+travel back.
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from campaign.analysis.scenario import (
     scenario_tables,
     with_swept,
 )
-from campaign.analysis.sink import TableSink
+from campaign.analysis.sink import Part, TableSink, spool_tables
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT
 from campaign.columns import MATCH_KEYS, PLANE_MOMENTS, SCENARIO_KEYS, scenario_columns
 from campaign.store.layout import STATS_DIR
@@ -137,13 +140,24 @@ def process_mapper(jobs: int) -> Mapper | None:
     return partial(_in_processes, jobs) if jobs > 1 else None
 
 
-def _computed(st: Store, params: StatsParams, mapper: Mapper | None) -> Iterator[dict]:
-    """The tables of each scenario, then the critical orientations of the static jobs."""
+def spooled_tables(root: str, sj: ScenarioJobs, params: StatsParams, directory: str
+                   ) -> dict[str, Path]:
+    """:func:`~campaign.analysis.scenario.scenario_tables` written to Parquet files in
+    ``directory`` (a sink's spool); the files by table name."""
+    return spool_tables(scenario_tables(root, sj, params), directory)
+
+
+def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
+              spool: Path | None = None) -> Iterator[dict[str, Part]]:
+    """The tables of each scenario, then the critical orientations of the static jobs (a
+    scenario's tables as spooled files when ``spool`` is given and ``mapper`` runs the tasks)."""
     jobs = st.jobs()
     if jobs.empty:
         return
     done = with_swept(jobs[jobs["job_id"].isin(st.done_ids())], list(st.swept()))
     task = partial(scenario_tables, str(st.root), params=params)
+    if spool is not None and mapper is not None:  # the tables travel as file names
+        task = partial(spooled_tables, str(st.root), params=params, directory=str(spool))
     yield from (mapper or _serial)(task, scenario_jobs(done))
     yield {"critical": static_critical(st, split_kinds(done)[0])}
 
@@ -157,7 +171,7 @@ def write_stats(
     params = params or StatsParams()
     key = stats_key(st, **params.as_dict())
     with TableSink(table_names(), st.root / STATS_DIR) as sink:
-        for tables in _computed(st, params, mapper):
+        for tables in _computed(st, params, mapper, sink.spool):
             sink.add(tables)
         sink.commit(_manifest_text(key, params))
     return key

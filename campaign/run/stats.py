@@ -2,10 +2,12 @@
 cluster (``campaign report STORE --backend dask --scheduler tcp://host:8786``).
 
 Each task is :func:`campaign.analysis.scenario.scenario_tables` of one scenario: the worker reads
-that scenario's files from the store itself, so the workers must see the store at the same path
-on a file system they share with the client (e.g. NFS); only the scenario's tables travel back.
-The client takes the results in scenario order and alone writes ``stats/``, so the tables are
-those of a local run. The cluster is reached, and every worker's package version checked, as for
+that scenario's files from the store itself and, when the tables are written, writes them to a
+spool directory under ``stats/`` (:func:`campaign.analysis.sink.spool_tables`), so the workers
+must see the store at the same path on a file system they share with the client (e.g. NFS);
+only file names (or, for in-memory statistics, the tables) travel back. The client takes the
+results in scenario order and alone writes the ``stats/`` tables, so they are those of a local
+run. The cluster is reached, and every worker's package version checked, as for
 a launch (:func:`campaign.run.dask.dask_backend`).
 """
 
