@@ -15,9 +15,11 @@ lifts wheels off the road (tests/test_interaction.py shows that case on its own)
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +31,7 @@ from typer.testing import CliRunner
 
 from campaign import api
 from campaign import engine as real_engine
-from campaign.analysis.tables import StatsTables, compute_stats, stats_current
+from campaign.analysis.tables import StatsTables, compute_stats, process_mapper, stats_current
 from campaign.cli import app
 from campaign.config import validate_config
 from campaign.engine import Envelopes
@@ -81,6 +83,16 @@ elif point == "mid-write":
             die()
         real_write(table, fh)
     writing.write_parquet = write
+elif point == "spooled":  # the n-th scenario's spooled tables copied: kill the process group
+    from pathlib import Path
+    import campaign.analysis.sink as sink
+    real_add = sink.TableSink.add
+    def add(self, parts):
+        spooled = any(isinstance(p, Path) for p in parts.values())
+        real_add(self, parts)
+        if spooled and hit():
+            os.killpg(0, signal.SIGKILL)  # this process and its statistics workers
+    sink.TableSink.add = add
 elif point == "crossing":
     real_crossing = engine.crossing_envelopes
     def crossing(*a, **k):
@@ -92,6 +104,9 @@ elif point == "crossing":
 if mode == "launch":
     from campaign.cli import app
     app(["launch", *args], prog_name="campaign")
+elif mode == "stats-processes":
+    from campaign.analysis.tables import compute_stats, process_mapper
+    compute_stats(args[0], mapper=process_mapper(2))
 else:
     from campaign.analysis.tables import compute_stats
     compute_stats(args[0])
@@ -240,6 +255,42 @@ def test_statistics_killed_then_verified_and_recomputed_to_the_same_tables(
         pd.testing.assert_frame_equal(got[n], want[n], check_exact=True)
     assert json.loads((store / "stats" / "manifest.json").read_text())["key"] == json.loads(
         (reference / "stats" / "manifest.json").read_text())["key"]
+
+
+def _group_alive(pgid: int) -> bool:
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True
+
+
+def test_statistics_on_two_processes_killed_after_the_spooled_scenario(tmp_path, reference):
+    # `campaign report --jobs 2` killed (with its workers) once the scenario's spooled
+    # tables were copied: no table is published, the spool is a noted leftover, and the next
+    # computation gives the reference's tables.
+    store = tmp_path / "store"
+    shutil.copytree(reference, store, ignore=shutil.ignore_patterns("stats"))
+    proc = subprocess.Popen([sys.executable, "-c", HARNESS, "stats-processes", "spooled", "1",
+                             "after", str(store)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == -9, err[-500:]
+    deadline = time.monotonic() + 60
+    while _group_alive(proc.pid) and time.monotonic() < deadline:  # the workers are gone too
+        time.sleep(0.05)
+    assert not _group_alive(proc.pid)
+    left = [p for p in (store / "stats").iterdir() if p.name.startswith(".")]
+    assert any(p.name.startswith(".spool.") for p in left)
+    assert any(p.name.startswith(".factors.parquet.") and p.stat().st_size > 0 for p in left)
+    assert not (store / "stats" / "manifest.json").exists()
+    report = verify_store(store)
+    assert report.ok and "temporary file(s) in stats/" in " ".join(report.notes)
+    compute_stats(store, mapper=process_mapper(2))
+    got, want = _stats_tables(store), _stats_tables(reference)
+    for n in want:
+        pd.testing.assert_frame_equal(got[n], want[n], check_exact=True)
+    assert verify_store(store).ok and stats_current(store)
 
 
 def test_verify_finds_real_damage(tmp_path, reference):

@@ -110,7 +110,8 @@ def test_streamed_tables_equal_the_in_memory_computation(streamed, reference, na
 
 
 def test_tables_are_written_a_scenario_at_a_time(store, streamed):
-    # One row group per scenario: each scenario's part was appended when it was done.
+    # One row group per scenario here (each part is below PART_ROWS rows): each scenario's
+    # part was appended when it was done.
     for name in ("factors", "summary", "node_summary", "design", "extremes"):
         assert pq.ParquetFile(store / "stats" / f"{name}.parquet").metadata.num_row_groups == 9
     assert stats_current(store)
