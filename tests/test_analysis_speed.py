@@ -9,7 +9,7 @@
 * The group numbers of the seed statistics (:func:`campaign.analysis.statistics.group_codes`)
   against pandas' ``groupby(...).ngroup()``; factor rows with per-orientation columns held once
   (:func:`campaign.analysis.factors.rows_frame`) against the same rows written out per job;
-  job records sharing equal ``params`` (:func:`campaign.store.store.share_params`).
+  job records sharing equal ``params`` (:func:`campaign.store.layout.share_params`).
 """
 
 from __future__ import annotations
@@ -25,9 +25,8 @@ from campaign.analysis.factors import FactorRows, rows_frame
 from campaign.analysis.statistics import group_codes
 from campaign.errors import StoreError
 from campaign.physics import kernels
-from campaign.store.layout import parquet_options
+from campaign.store.layout import parquet_options, share_params
 from campaign.store.reading import SharedColumns, read_checked
-from campaign.store.store import share_params
 
 FIELDS = ("static_max", "static_arg", "total_max", "total_arg", "fdaf", "daf_ref", "daf_max",
           "daf_arg")

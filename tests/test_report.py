@@ -281,7 +281,9 @@ def test_bad_small_share_is_a_one_line_error(store):
 
 def test_a_report_reads_each_job_record_once(store, report, tmp_path, monkeypatch):
     # The report asks for the records many times (statistics key, status line, faults, groups);
-    # its snapshot of the store reads each record file once, and the report is the same.
+    # its snapshot of the store reads each record file once (the health check's look gives
+    # the snapshot its records and done jobs), and the report is the same.
+    import campaign.store.health as health_mod
     import campaign.store.store as store_mod
 
     reads: list[str] = []
@@ -292,6 +294,7 @@ def test_a_report_reads_each_job_record_once(store, report, tmp_path, monkeypatc
         return real(path)
 
     monkeypatch.setattr(store_mod, "read_record", counted)
+    monkeypatch.setattr(health_mod, "read_record", counted)  # the health check's look
     run_report(store, out_dir=tmp_path / "again", code_factor=1.26)
     n_records = len(list((Path(store) / "jobs").glob("*.json")))
     assert n_records > 0 and len(reads) == n_records
@@ -301,3 +304,8 @@ def test_a_report_reads_each_job_record_once(store, report, tmp_path, monkeypatc
     snapshot = store_mod.StoreSnapshot(store)
     assert snapshot.records() == store_mod.Store(store).records()
     assert snapshot.done_ids() == store_mod.Store(store).done_ids()
+    checked = store_mod.StoreSnapshot(store)  # records and done ids from the health check
+    checked.assert_healthy()
+    assert checked._records is not None and checked._done is not None
+    assert checked.records() == store_mod.Store(store).records()
+    assert checked.done_ids() == store_mod.Store(store).done_ids()

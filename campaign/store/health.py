@@ -9,18 +9,39 @@ keeps the size is only found by ``campaign verify`` and by the reads that check 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from campaign.columns import TABLES, job_parts, part_name
 from campaign.errors import StoreError
 from campaign.store.checksums import Digest, size_mismatch
 from campaign.store.compacted import locate, read_manifest, visible_files
-from campaign.store.layout import read_record
+from campaign.store.layout import read_record, share_params
 from campaign.store.reading import fix_hint
 
 if TYPE_CHECKING:
     from campaign.store.store import Store
+
+
+@dataclass(frozen=True)
+class HealthView:
+    """What one look of the health check saw.
+
+    Attributes
+    ----------
+    damage : list of str
+        The problems (see :func:`quick_damage`).
+    records : list of dict
+        Every readable job record, in file-name order (as :meth:`Store.records` gives them).
+    done : set of str
+        The done jobs as of this look: a done record and every part's rows visible (as
+        :meth:`Store.done_ids` finds them).
+    """
+
+    damage: list[str]
+    records: list[dict[str, Any]]
+    done: set[str]
 
 
 def quick_damage(store: Store) -> list[str]:
@@ -35,25 +56,35 @@ def quick_damage(store: Store) -> list[str]:
     StoreError
         ``campaign.json`` or the compaction manifest is unreadable.
     """
+    return health_view(store).damage
+
+
+def health_view(store: Store) -> HealthView:
+    """:func:`quick_damage` with the records and done jobs its (last) look saw, for a reader
+    that needs them too (:class:`~campaign.store.store.StoreSnapshot`: one listing and one
+    read of the records instead of three)."""
     first = _damage(store)
-    return _damage(store) if first else first
+    return _damage(store) if first.damage else first
 
 
-def _damage(store: Store) -> list[str]:
+def _damage(store: Store) -> HealthView:
     """One look: list the files, then read the manifest and the records."""
     store.meta()
     listed = {t: visible_files(store.root, t) for t in TABLES}
     manifest = read_manifest(store.root)
     found = {t: locate(store.root, t, {}, manifest, listed[t]) for t in TABLES}
     out = []
-    records = {}
+    records, readable = {}, []
     paths = sorted(store.jobs_dir.glob("*.json")) if store.jobs_dir.is_dir() else []
-    for p in paths:
-        rec = read_record(p)
+    for p, rec in zip(paths, share_params(map(read_record, paths)), strict=True):
         if rec is None:
             out.append(f"jobs/{p.name}: unreadable job record")
-        elif rec.get("status") == "done":
+            continue
+        readable.append(rec)
+        if rec.get("status") == "done":
             records[rec["job_id"]] = rec
+    done = {j for j, r in records.items()
+            if all(any(loc.kind == k for loc in found[t].get(j, ())) for t, k in job_parts(r))}
     for table in TABLES:
         for job_id, places in found[table].items():
             if job_id not in records:
@@ -62,7 +93,7 @@ def _damage(store: Store) -> list[str]:
         for job_id, rec in records.items():
             for kind in (k for t, k in job_parts(rec) if t == table):
                 out += _job_damage(store, table, kind, rec, found[table].get(job_id, []))
-    return sorted(set(out))
+    return HealthView(sorted(set(out)), readable, done)
 
 
 def _job_damage(store: Store, table: str, kind: str, rec: dict, places: list) -> list[str]:
@@ -98,4 +129,4 @@ def assert_healthy(store: Store) -> None:
         raise StoreError(damage_line(store.root, damage))
 
 
-__all__ = ["assert_healthy", "damage_line", "quick_damage"]
+__all__ = ["HealthView", "assert_healthy", "damage_line", "health_view", "quick_damage"]

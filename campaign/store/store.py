@@ -34,7 +34,7 @@ import hashlib
 import json
 import os
 import shutil
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +45,7 @@ from campaign.columns import TABLES, job_parts
 from campaign.errors import StoreError
 from campaign.store.atomic import atomic_write_bytes
 from campaign.store.compacted import locate_all
-from campaign.store.health import assert_healthy
+from campaign.store.health import assert_healthy, damage_line, health_view
 from campaign.store.jobtable import JobTable, fault_counts, job_frame, status_table
 from campaign.store.layout import (
     FORMAT,
@@ -55,6 +55,7 @@ from campaign.store.layout import (
     META,
     TMP,
     read_record,
+    share_params,
     swept_columns,
     table_schema,
     why,
@@ -338,30 +339,6 @@ class Store:
         return JobTable(self.root / JOB_TABLE, self.tmp_dir, self.records())
 
 
-SHARED_PARAMS = 8
-"""Distinct ``params`` mappings :func:`share_params` compares a record's with (the latest)."""
-
-
-def share_params(records: Iterable[dict[str, Any]]) -> Iterator[dict[str, Any]]:
-    """The records with equal ``params`` mappings held once (read-only), as they are read.
-
-    The jobs of a scenario have the same physical parameters, and each mapping is about 8 kB
-    of Python objects: 9,903 records took 136 MiB, and take about 50 when a record's copy is
-    let go before the next record is read. A record's ``params`` is compared with the last
-    ``SHARED_PARAMS`` distinct ones seen, so a campaign whose every job draws its own
-    parameters costs a few comparisons per record.
-    """
-    seen: list[dict[str, Any]] = []
-    for rec in records:
-        mine = rec.get("params")
-        same = next((p for p in seen if p == mine), None) if isinstance(mine, dict) else None
-        if same is not None:
-            rec["params"] = same
-        elif isinstance(mine, dict):
-            seen = [mine, *seen[: SHARED_PARAMS - 1]]
-        yield rec
-
-
 class StoreSnapshot(Store):
     """A store read as of one moment: its job records and done ids are read once.
 
@@ -386,6 +363,17 @@ class StoreSnapshot(Store):
         if self._done is None:
             self._done = super().done_ids()
         return set(self._done)
+
+    def assert_healthy(self) -> None:
+        """The health check (as :meth:`Store.assert_healthy`), whose look at the store also
+        gives the snapshot's records and done ids when they have not been read yet."""
+        view = health_view(self)
+        if view.damage:
+            raise StoreError(damage_line(self.root, view.damage))
+        if self._records is None:
+            self._records = view.records
+        if self._done is None:
+            self._done = view.done
 
 
 def open_store(path: str | os.PathLike[str]) -> Store:
