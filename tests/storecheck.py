@@ -1,7 +1,9 @@
-"""Helpers the store tests share: canonical table order and store comparison."""
+"""Helpers the store tests share: canonical table order, store comparison, and whether a killed
+process group is gone."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pandas as pd
@@ -30,3 +32,13 @@ def assert_same_store(a: Path, b: Path) -> None:
         ta, tb = read_table(a, table), read_table(b, table)
         assert not ta.duplicated(keys).any() and not tb.duplicated(keys).any()
         pd.testing.assert_frame_equal(ta, tb, check_exact=True)
+
+
+def group_alive(pgid: int) -> bool:
+    """True while a process of the process group ``pgid`` (a killed launch or report started
+    in its own session, with its workers) is still there."""
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    return True

@@ -15,7 +15,6 @@ lifts wheels off the road (tests/test_interaction.py shows that case on its own)
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -26,7 +25,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from storecheck import KEYS, read_table
+from storecheck import KEYS, group_alive, read_table
 from typer.testing import CliRunner
 
 from campaign import api
@@ -257,14 +256,6 @@ def test_statistics_killed_then_verified_and_recomputed_to_the_same_tables(
         (reference / "stats" / "manifest.json").read_text())["key"]
 
 
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
 def test_statistics_on_two_processes_killed_after_the_spooled_scenario(tmp_path, reference):
     # `campaign report --jobs 2` killed (with its workers) once the scenario's spooled
     # tables were copied: no table is published, the spool is a noted leftover, and the next
@@ -277,9 +268,9 @@ def test_statistics_on_two_processes_killed_after_the_spooled_scenario(tmp_path,
     _, err = proc.communicate(timeout=300)
     assert proc.returncode == -9, err[-500:]
     deadline = time.monotonic() + 60
-    while _group_alive(proc.pid) and time.monotonic() < deadline:  # the workers are gone too
+    while group_alive(proc.pid) and time.monotonic() < deadline:  # the workers are gone too
         time.sleep(0.05)
-    assert not _group_alive(proc.pid)
+    assert not group_alive(proc.pid)
     left = [p for p in (store / "stats").iterdir() if p.name.startswith(".")]
     assert any(p.name.startswith(".spool.") for p in left)
     assert any(p.name.startswith(".factors.parquet.") and p.stat().st_size > 0 for p in left)

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from storecheck import KEYS, assert_same_store, read_table
+from storecheck import KEYS, assert_same_store, group_alive, read_table
 from threadpoolctl import threadpool_limits
 from typer.testing import CliRunner
 
@@ -142,14 +142,6 @@ def _launch_cmd(store: Path, seeds: int) -> list[str]:
             "--seeds", str(seeds), "--jobs", "2", "--quiet"]
 
 
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
 def test_killed_launch_resumes_to_the_same_store(tmp_path):
     seeds = 24
     killed, reference = tmp_path / "killed", tmp_path / "reference"
@@ -164,10 +156,10 @@ def test_killed_launch_resumes_to_the_same_store(tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)  # the launcher and its workers
     proc.wait(timeout=30)
     for _ in range(200):
-        if not _group_alive(proc.pid):
+        if not group_alive(proc.pid):
             break
         time.sleep(0.05)
-    assert not _group_alive(proc.pid)
+    assert not group_alive(proc.pid)
     n_done = len(list((killed / "jobs").glob("*.json")))
     assert 2 <= n_done < seeds + 1  # really interrupted
     rerun = subprocess.run(_launch_cmd(killed, seeds), capture_output=True, text=True, timeout=300)
