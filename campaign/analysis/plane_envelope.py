@@ -5,9 +5,9 @@ The ``factors`` table has, per crossing, one row per plane moment type (m_n, m_n
 orientation theta (180 rows each), most of its size. :func:`enveloped_factors` reads it a row
 group (at most ``PART_ROWS`` rows of one scenario) at a time and keeps every row except those,
 which it replaces by one row per scenario, plane moment type and theta: the static maximum
-(``static_max``, kN m/m) and the
-envelope over the crossings of ``total_max`` in the moment's sense (the largest m_n or m_nt for
-'sag'/'pos', the smallest for 'hog'/'neg'); ``job_id``, ``seed`` and the factors are null there.
+(``static_max``, kN m/m) and the envelope over the crossings of ``total_max`` in the moment's
+sense (the largest m_n or m_nt for 'sag'/'pos', the smallest for 'hog'/'neg'); ``job_id``,
+``seed`` and the factors are null there.
 Its size grows with the crossings of one scenario while it reads, and with the number of
 crossings (one row per crossing and moment type at the reference node), not with the theta
 resolution.

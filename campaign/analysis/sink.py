@@ -58,6 +58,12 @@ def _slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]
                                    preserve_index=False)
 
 
+def _append(writer: pq.ParquetWriter, frame: pd.DataFrame) -> None:
+    """Write a frame's rows to ``writer``, ``PART_ROWS`` rows at a time."""
+    for piece in _slices(frame, writer.schema):
+        writer.write_table(piece)
+
+
 def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
     """A spooled part's rows, a row group at a time, cast to the table's schema."""
     pf = pq.ParquetFile(path)
@@ -88,8 +94,7 @@ def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[s
             continue
         path = Path(directory) / f"{tag}.{name}.parquet"
         with pq.ParquetWriter(path, _frame_schema(frame)) as writer:
-            for part in _slices(frame, writer.schema):
-                writer.write_table(part)
+            _append(writer, frame)
         out[name] = path
         del frame
         give_back()
@@ -154,9 +159,7 @@ class TableSink:
                     writer.write_table(piece)
                 part.unlink()
             elif part is not None and not part.empty:
-                writer = self._writer(name, _frame_schema(part))
-                for piece in _slices(part, writer.schema):
-                    writer.write_table(piece)
+                _append(self._writer(name, _frame_schema(part)), part)
         give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from campaign.columns import TABLES, part_name
+from campaign.columns import TABLES, job_parts, part_name
 from campaign.errors import StoreError
 from campaign.store.atomic import atomic_write_bytes
 from campaign.store.checksums import Digest
@@ -145,6 +145,14 @@ def locate_all(root: Path, records: dict[str, dict[str, Any]],
     return {t: locate(root, t, records, man) for t in TABLES}
 
 
+def published_done(records: dict[str, dict[str, Any]],
+                   where: dict[str, dict[str, list[Location]]]) -> set[str]:
+    """Ids of the done ``records`` (by job id) whose every part has rows in ``where``
+    (:func:`locate_all`'s map): the jobs that count as done."""
+    return {j for j, r in records.items()
+            if all(any(loc.kind == k for loc in where[t].get(j, ())) for t, k in job_parts(r))}
+
+
 def jobs_of_files(manifest: dict[str, Any], rels: Iterable[str]) -> set[str]:
     """Job ids the manifest places in the compacted files ``rels``."""
     entries = manifest["files"]
@@ -152,4 +160,4 @@ def jobs_of_files(manifest: dict[str, Any], rels: Iterable[str]) -> set[str]:
 
 
 __all__ = ["MANIFEST", "Location", "jobs_of_files", "locate", "locate_all", "manifest_path",
-           "read_manifest", "visible_files", "write_manifest"]
+           "published_done", "read_manifest", "visible_files", "write_manifest"]

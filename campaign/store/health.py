@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 from campaign.columns import TABLES, job_parts, part_name
 from campaign.errors import StoreError
 from campaign.store.checksums import Digest, size_mismatch
-from campaign.store.compacted import locate, read_manifest, visible_files
+from campaign.store.compacted import locate, published_done, read_manifest, visible_files
 from campaign.store.layout import read_record, share_params
 from campaign.store.reading import fix_hint
 
@@ -83,8 +83,7 @@ def _damage(store: Store) -> HealthView:
         readable.append(rec)
         if rec.get("status") == "done":
             records[rec["job_id"]] = rec
-    done = {j for j, r in records.items()
-            if all(any(loc.kind == k for loc in found[t].get(j, ())) for t, k in job_parts(r))}
+    done = published_done(records, found)
     for table in TABLES:
         for job_id, places in found[table].items():
             if job_id not in records:
@@ -122,11 +121,13 @@ def damage_line(root: Path, damage: list[str]) -> str:
     return f"{root}/{damage[0]}{more}; {fix_hint(root)}"
 
 
-def assert_healthy(store: Store) -> None:
-    """Raise a one-line :class:`StoreError` if :func:`quick_damage` finds anything."""
-    damage = quick_damage(store)
-    if damage:
-        raise StoreError(damage_line(store.root, damage))
+def assert_healthy(store: Store) -> HealthView:
+    """Raise a one-line :class:`StoreError` if :func:`quick_damage` finds anything; else what
+    the check saw (:func:`health_view`)."""
+    view = health_view(store)
+    if view.damage:
+        raise StoreError(damage_line(store.root, view.damage))
+    return view
 
 
 __all__ = ["HealthView", "assert_healthy", "damage_line", "health_view", "quick_damage"]

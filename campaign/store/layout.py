@@ -153,6 +153,7 @@ def read_record(path: Path) -> dict[str, Any] | None:
     ok = isinstance(rec, dict) and rec.get("job_id") == path.stem and rec.get("kind") in KINDS
     return rec if ok else None
 
+
 SHARED_PARAMS = 8
 """Distinct ``params`` mappings :func:`share_params` compares a record's with (the latest)."""
 

@@ -41,11 +41,11 @@ from typing import Any
 import pandas as pd
 import pyarrow as pa
 
-from campaign.columns import TABLES, job_parts
+from campaign.columns import TABLES
 from campaign.errors import StoreError
 from campaign.store.atomic import atomic_write_bytes
-from campaign.store.compacted import locate_all
-from campaign.store.health import assert_healthy, damage_line, health_view
+from campaign.store.compacted import locate_all, published_done
+from campaign.store.health import assert_healthy
 from campaign.store.jobtable import JobTable, fault_counts, job_frame, status_table
 from campaign.store.layout import (
     FORMAT,
@@ -263,11 +263,7 @@ class Store:
         """Ids of the jobs that are done: record 'done' and rows of every table published (in
         the job's own files or in compacted files; its own static rows too, if it has them)."""
         records = self.done_records()
-        where = locate_all(self.root, records)
-        return {
-            j for j, r in records.items()
-            if all(any(loc.kind == k for loc in where[t].get(j, ())) for t, k in job_parts(r))
-        }
+        return published_done(records, locate_all(self.root, records))
 
     def results_key(self, **params: Any) -> str:
         """Hash of the finished job ids and ``params``: derived tables (statistics) computed
@@ -367,9 +363,7 @@ class StoreSnapshot(Store):
     def assert_healthy(self) -> None:
         """The health check (as :meth:`Store.assert_healthy`), whose look at the store also
         gives the snapshot's records and done ids when they have not been read yet."""
-        view = health_view(self)
-        if view.damage:
-            raise StoreError(damage_line(self.root, view.damage))
+        view = assert_healthy(self)
         if self._records is None:
             self._records = view.records
         if self._done is None:
