@@ -114,8 +114,11 @@ def test_a_crossing_with_either_kernels_gives_the_same_envelopes(monkeypatch):
         np.testing.assert_allclose(fast.extremes[key][1], lo, rtol=1e-9, atol=1e-9 * scale)
 
 
+@pytest.mark.parametrize("kernel", ["compiled", "numpy"])
 @pytest.mark.parametrize("kind", ["plate", "beam"])
-def test_mode_shapes_along_wheel_lines_equal_the_load_matrices(kind):
+def test_mode_shapes_along_wheel_lines_equal_the_load_matrices(monkeypatch, kind, kernel):
+    if kernel == "numpy":
+        monkeypatch.setenv(kernels.KERNELS_ENV, "numpy")
     params = PlateParams() if kind == "plate" else BeamParams()
     system = engine.build_model(params, TruckParams(), SolverParams()).system
     bridge, shapes = system.bridge, system.modes.shapes
@@ -132,6 +135,25 @@ def test_mode_shapes_along_wheel_lines_equal_the_load_matrices(kind):
         # a cubic per element through four points is the element's own cubic: round-off
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())
         assert np.all(got[(x < 0.0) | (x > bridge.length)] == 0.0)
+
+
+def test_compiled_line_values_equal_the_numpy_gather(monkeypatch):
+    # the compiled loop and the numpy gather + einsum sum the same four products per output
+    # in a different order: round-off only; both give exact zeros off the bridge
+    system = engine.build_model(PlateParams(), TruckParams(), SolverParams()).system
+    rng = np.random.default_rng(5)
+    x = rng.uniform(-2.0, system.bridge.length + 2.0, (300, 6))
+    x[0] = [0.0, system.bridge.length, 4.5, 0.5, -1e-12, system.bridge.length + 1e-12]
+    ys = np.array([0.5, 3.0, 7.25])
+    lines, index = system.mode_lines(ys), np.array([0, 1, 2, 0, 1, 2])
+    for dx in (0, 1):
+        fast = lines.at(x, index, dx=dx)
+        with monkeypatch.context() as m:
+            m.setenv(kernels.KERNELS_ENV, "numpy")
+            ref = lines.at(x, index, dx=dx)
+        assert fast.shape == ref.shape == (300, 6, system.modes.omega.size)
+        np.testing.assert_allclose(fast, ref, rtol=0.0, atol=1e-14 * np.abs(ref).max())
+        assert np.all(fast[(x < 0.0) | (x > system.bridge.length)] == 0.0)
 
 
 def test_compiled_coupled_matrices_equal_the_numpy_ones(monkeypatch):

@@ -8,6 +8,7 @@ written (``9`` or ``9.0``).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -45,14 +46,23 @@ def normalise(value: Any) -> Any:
 
 def _normalise_dataclass(value: Any) -> dict[str, Any]:
     """Fields of a dataclass instance; an int in a float field counts as that float."""
-    hints = typing.get_type_hints(type(value))
+    names, floats = _field_kinds(type(value))
     out = {}
-    for f in dataclasses.fields(value):
-        item = getattr(value, f.name)
-        if hints.get(f.name) is float and isinstance(item, int) and not isinstance(item, bool):
+    for name in names:
+        item = getattr(value, name)
+        if name in floats and isinstance(item, int) and not isinstance(item, bool):
             item = float(item)
-        out[f.name] = normalise(item)
+        out[name] = normalise(item)
     return out
+
+
+@functools.cache
+def _field_kinds(cls: type) -> tuple[tuple[str, ...], frozenset[str]]:
+    """A dataclass's field names and those annotated ``float``, resolved once per class
+    (``typing.get_type_hints`` evaluates every annotation: about 1 ms a call)."""
+    hints = typing.get_type_hints(cls)
+    names = tuple(f.name for f in dataclasses.fields(cls))
+    return names, frozenset(n for n in names if hints.get(n) is float)
 
 
 def canonical_json(value: Any) -> str:

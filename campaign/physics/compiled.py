@@ -52,7 +52,8 @@ def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     u = q cos 2t - r sin 2t and w = q sin 2t + r cos 2t at the n_q orientations t of the first
     quarter (``c2``, ``s2`` their double-angle cosines and sines); rows 2k and 2k + 1 are the
     max and min of the k-th quantity. These give m_n and m_nt on all four quarters (see
-    ``kernels.plane_sweep_quarters``). Two time steps per pass halve the envelope traffic.
+    ``kernels.plane_sweep_quarters``). Four time steps per pass: each envelope value is loaded
+    and stored once per four steps (a max or min is exact, so the grouping changes nothing).
     """
     n_nodes, n_t = mx_t.shape
     n_q = c2.shape[0]
@@ -62,37 +63,38 @@ def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
         for k in range(6):
             env[2 * k, :] = -np.inf
             env[2 * k + 1, :] = np.inf
-        for step in range(0, n_t, 2):
-            other = min(step + 1, n_t - 1)  # an odd count repeats the last step: same envelope
-            p0 = 0.5 * (mx_t[node, step] + my_t[node, step])
-            q0 = 0.5 * (mx_t[node, step] - my_t[node, step])
-            r0 = mxy_t[node, step]
-            p1 = 0.5 * (mx_t[node, other] + my_t[node, other])
-            q1 = 0.5 * (mx_t[node, other] - my_t[node, other])
-            r1 = mxy_t[node, other]
+        mx, my, mxy = mx_t[node], my_t[node], mxy_t[node]
+        last = n_t - 1
+        for step in range(0, n_t, 4):
+            # a count that is not a multiple of 4 repeats the last step: the same envelope
+            t0, t1, t2, t3 = step, min(step + 1, last), min(step + 2, last), min(step + 3, last)
+            p0, q0, r0 = 0.5 * (mx[t0] + my[t0]), 0.5 * (mx[t0] - my[t0]), mxy[t0]
+            p1, q1, r1 = 0.5 * (mx[t1] + my[t1]), 0.5 * (mx[t1] - my[t1]), mxy[t1]
+            p2, q2, r2 = 0.5 * (mx[t2] + my[t2]), 0.5 * (mx[t2] - my[t2]), mxy[t2]
+            p3, q3, r3 = 0.5 * (mx[t3] + my[t3]), 0.5 * (mx[t3] - my[t3]), mxy[t3]
             for j in range(n_q):  # written out: a helper per quantity stops vectorisation
                 cj = c2[j]
                 sj = s2[j]
-                u0 = q0 * cj - r0 * sj
-                w0 = q0 * sj + r0 * cj
-                u1 = q1 * cj - r1 * sj
-                w1 = q1 * sj + r1 * cj
-                a0, a1 = p0 + u0, p1 + u1
-                b0, b1 = p0 - u0, p1 - u1
-                c0, c1 = p0 - w0, p1 - w1
-                d0, d1 = p0 + w0, p1 + w1
-                env[0, j] = max(env[0, j], max(a0, a1))
-                env[1, j] = min(env[1, j], min(a0, a1))
-                env[2, j] = max(env[2, j], max(b0, b1))
-                env[3, j] = min(env[3, j], min(b0, b1))
-                env[4, j] = max(env[4, j], max(c0, c1))
-                env[5, j] = min(env[5, j], min(c0, c1))
-                env[6, j] = max(env[6, j], max(d0, d1))
-                env[7, j] = min(env[7, j], min(d0, d1))
-                env[8, j] = max(env[8, j], max(u0, u1))
-                env[9, j] = min(env[9, j], min(u0, u1))
-                env[10, j] = max(env[10, j], max(w0, w1))
-                env[11, j] = min(env[11, j], min(w0, w1))
+                u0, w0 = q0 * cj - r0 * sj, q0 * sj + r0 * cj
+                u1, w1 = q1 * cj - r1 * sj, q1 * sj + r1 * cj
+                u2, w2 = q2 * cj - r2 * sj, q2 * sj + r2 * cj
+                u3, w3 = q3 * cj - r3 * sj, q3 * sj + r3 * cj
+                a0, a1, a2, a3 = p0 + u0, p1 + u1, p2 + u2, p3 + u3
+                b0, b1, b2, b3 = p0 - u0, p1 - u1, p2 - u2, p3 - u3
+                c0, c1, c2_, c3 = p0 - w0, p1 - w1, p2 - w2, p3 - w3
+                d0, d1, d2, d3 = p0 + w0, p1 + w1, p2 + w2, p3 + w3
+                env[0, j] = max(env[0, j], max(max(a0, a1), max(a2, a3)))
+                env[1, j] = min(env[1, j], min(min(a0, a1), min(a2, a3)))
+                env[2, j] = max(env[2, j], max(max(b0, b1), max(b2, b3)))
+                env[3, j] = min(env[3, j], min(min(b0, b1), min(b2, b3)))
+                env[4, j] = max(env[4, j], max(max(c0, c1), max(c2_, c3)))
+                env[5, j] = min(env[5, j], min(min(c0, c1), min(c2_, c3)))
+                env[6, j] = max(env[6, j], max(max(d0, d1), max(d2, d3)))
+                env[7, j] = min(env[7, j], min(min(d0, d1), min(d2, d3)))
+                env[8, j] = max(env[8, j], max(max(u0, u1), max(u2, u3)))
+                env[9, j] = min(env[9, j], min(min(u0, u1), min(u2, u3)))
+                env[10, j] = max(env[10, j], max(max(w0, w1), max(w2, w3)))
+                env[11, j] = min(env[11, j], min(min(w0, w1), min(w2, w3)))
         out[node] = env
     return out
 
@@ -222,3 +224,58 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
                 k[n_m + a, n_m + b] = k_v[a, b]
                 c[n_m + a, n_m + b] = c_v[a, b]
     return kc, cc
+
+
+_LAGRANGE_POINTS = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
+
+
+@_jit
+def _lagrange(xi: float, k: int, dx: int) -> float:
+    """Weight (``dx=0``) or slope (``dx=1``, per unit xi) of cubic Lagrange basis k at xi, in
+    the order of operations of ``influence.lagrange_weights`` / ``lagrange_slopes``."""
+    s = _LAGRANGE_POINTS
+    if dx == 0:
+        acc = 1.0
+        for j in range(4):
+            if j != k:
+                acc *= (xi - s[j]) / (s[k] - s[j])
+        return acc
+    scale = 1.0
+    for j in range(4):
+        if j != k:
+            scale *= s[k] - s[j]
+    acc = 0.0
+    for j in range(4):
+        if j != k:
+            term = 1.0
+            for i in range(4):
+                if i != j and i != k:
+                    term *= xi - s[i]
+            acc += term / scale
+    return acc
+
+
+@_jit
+def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: np.ndarray,
+                   dx: int) -> np.ndarray:
+    """(n_t, n_w, n_out): ``values`` (n_out, n_lines, n_el, 4) interpolated at loads x (n_t, n_w)
+    on lines ``line`` (n_w,), or their x-derivative (``dx=1``); 0 off the edges."""
+    n_out, _, n_el, _ = values.shape
+    n_t, n_w = x.shape
+    out = np.zeros((n_t, n_w, n_out))
+    lw = np.empty(4)
+    for t in range(n_t):
+        for w in range(n_w):
+            xv = x[t, w]
+            if not (xv >= edges[0] and xv <= edges[n_el]):
+                continue
+            e = min(max(np.searchsorted(edges, xv, side="right") - 1, 0), n_el - 1)
+            h = edges[e + 1] - edges[e]
+            xi = min(max((xv - edges[e]) / h, 0.0), 1.0)
+            for k in range(4):
+                lw[k] = _lagrange(xi, k, dx) if dx == 0 else _lagrange(xi, k, dx) / h
+            ln = line[w]
+            for o in range(n_out):
+                out[t, w, o] = (lw[0] * values[o, ln, e, 0] + lw[1] * values[o, ln, e, 1]
+                                + lw[2] * values[o, ln, e, 2] + lw[3] * values[o, ln, e, 3])
+    return out

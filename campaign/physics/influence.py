@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from campaign.physics import kernels
+
 _S = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
 
 
@@ -110,6 +112,9 @@ class LineInfluence:
         -------
         ndarray (n_t, n_w, n_out)
         """
+        if kernels.enabled():
+            return kernels.line_values_at(self.values, self.edges, x,
+                                          np.broadcast_to(line, x.shape[1:]), dx)
         n_el = self.edges.size - 1
         on = (x >= self.edges[0]) & (x <= self.edges[-1])
         e = np.clip(np.searchsorted(self.edges, x, side="right") - 1, 0, n_el - 1)

@@ -5,12 +5,14 @@
   m_nt at every node;
 - :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
 - :func:`coupled_matrices` and :func:`newmark_time_varying`: the step-varying damping and
-  stiffness of the truck on the modal bridge, and the Newmark steps through them.
+  stiffness of the truck on the modal bridge, and the Newmark steps through them;
+- :func:`line_values_at`: the mode shapes (and slopes) under every wheel at every step.
 
 Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
 float64, what the numpy reference does in whole-array operations
 (:func:`campaign.physics.planes.plane_envelopes`, :func:`campaign.physics.planes.wood_armer`,
-:func:`campaign.physics.newmark.integrate_time_varying`); the tests hold them to it. They run
+:func:`campaign.physics.newmark.integrate_time_varying`,
+:meth:`campaign.physics.influence.LineInfluence.at`); the tests hold them to it. They run
 when numba imports and the environment variable ``CAMPAIGN_KERNELS`` is not ``numpy``. Both
 give the same results to round-off (the numpy plane sweep is float32 by default: see
 :func:`~campaign.physics.planes.plane_envelopes`); a campaign's jobs all use the kernels of
@@ -166,3 +168,13 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     return _compiled().coupled_matrices(*arrays, float(speed))
+
+
+def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: np.ndarray,
+                   dx: int = 0) -> np.ndarray:
+    """:meth:`campaign.physics.influence.LineInfluence.at` in one compiled loop over the loads
+    (no (n_t, n_w, 4, n_out) gather): ``values`` (n_out, n_lines, n_el, 4) at loads ``x``
+    (n_t, n_w) (m) on lines ``line`` (n_w,), or their x-derivative (per m) for ``dx=1``."""
+    arrays = (np.ascontiguousarray(a, dtype=float) for a in (values, edges, x))
+    return _compiled().line_values_at(*arrays, np.ascontiguousarray(line, dtype=np.int64),
+                                      int(dx))
