@@ -161,6 +161,29 @@ def _solve_in_place(a: np.ndarray, b: np.ndarray) -> None:
 
 
 @_jit
+def _newmark_step(m: np.ndarray, c1: np.ndarray, c0: np.ndarray, k1: np.ndarray,
+                  k0: np.ndarray, f0: np.ndarray, f1: np.ndarray, xi: np.ndarray,
+                  vi: np.ndarray, a0: float, a1: float, keff: np.ndarray, rhs: np.ndarray,
+                  x_new: np.ndarray, v_new: np.ndarray) -> None:
+    """One step of :func:`newmark_time_varying`: x_new, v_new from xi, vi (``keff``, ``rhs``
+    are scratch)."""
+    n = m.shape[0]
+    for row in range(n):
+        acc = f0[row] + f1[row]
+        for j in range(n):
+            a0m = a0 * m[row, j]
+            a1c = a1 * c1[row, j]
+            keff[row, j] = k1[row, j] + a0m + a1c
+            acc += ((a0m + a1c - k0[row, j]) * xi[j]
+                    + (2.0 * a1 * m[row, j] + c1[row, j] - c0[row, j]) * vi[j])
+        rhs[row] = acc
+    _solve_in_place(keff, rhs)
+    for j in range(n):
+        x_new[j] = rhs[j]
+        v_new[j] = a1 * (rhs[j] - xi[j]) - vi[j]
+
+
+@_jit
 def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndarray,
                          x0: np.ndarray, v0: np.ndarray, a0: float,
                          a1: float) -> tuple[np.ndarray, np.ndarray]:
@@ -172,21 +195,41 @@ def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndar
     keff = np.empty((n, n))
     rhs = np.empty(n)
     for i in range(n_s - 1):
-        c1, c0, k1, k0 = c[i + 1], c[i], k[i + 1], k[i]
-        xi, vi = x[i], v[i]
-        for row in range(n):
-            acc = f[i, row] + f[i + 1, row]
-            for j in range(n):
-                mass = m[row, j]
-                keff[row, j] = k1[row, j] + a0 * mass + a1 * c1[row, j]
-                acc += ((a0 * mass + a1 * c1[row, j] - k0[row, j]) * xi[j]
-                        + (2.0 * a1 * mass + c1[row, j] - c0[row, j]) * vi[j])
-            rhs[row] = acc
-        _solve_in_place(keff, rhs)
-        for j in range(n):
-            x[i + 1, j] = rhs[j]
-            v[i + 1, j] = a1 * (rhs[j] - xi[j]) - vi[j]
+        _newmark_step(m, c[i + 1], c[i], k[i + 1], k[i], f[i], f[i + 1], x[i], v[i], a0, a1,
+                      keff, rhs, x[i + 1], v[i + 1])
     return x, v
+
+
+@_jit
+def _coupled_step(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
+                  e: np.ndarray, omega: np.ndarray, zeta: np.ndarray, k_v: np.ndarray,
+                  c_v: np.ndarray, speed: float, k: np.ndarray, c: np.ndarray) -> None:
+    """Stiffness ``k`` and damping ``c`` (n, n) of one step, wheels' phi, dphi (n_w, n_m)."""
+    n_w, n_m = phi.shape
+    n_v = k_v.shape[0]
+    k[:, :] = 0.0
+    c[:, :] = 0.0
+    for i in range(n_m):
+        k[i, i] = omega[i] * omega[i]
+        c[i, i] = 2.0 * zeta[i] * omega[i]
+    for w in range(n_w):
+        kw, cw = kt[w], ct[w]
+        for i in range(n_m):
+            pk, pc = phi[w, i] * kw, phi[w, i] * cw
+            for j in range(n_m):
+                k[i, j] += pk * phi[w, j] + speed * pc * dphi[w, j]
+                c[i, j] += pc * phi[w, j]
+            for d in range(n_v):
+                ew = e[w, d]
+                if ew != 0.0:
+                    k[i, n_m + d] -= pk * ew
+                    c[i, n_m + d] -= pc * ew
+                    k[n_m + d, i] -= (pk + speed * cw * dphi[w, i]) * ew
+                    c[n_m + d, i] -= pc * ew
+    for a in range(n_v):
+        for b in range(n_v):
+            k[n_m + a, n_m + b] = k_v[a, b]
+            c[n_m + a, n_m + b] = c_v[a, b]
 
 
 @_jit
@@ -195,36 +238,42 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
                      c_v: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
     """Stiffness and damping (n_s, n, n) of the modal bridge and the vehicle coupled through
     the tyres (``modal_solver._coupled_matrices`` has the equations), one step at a time."""
-    n_s, n_w, n_m = phi.shape
-    n_v = k_v.shape[0]
-    n = n_m + n_v
-    kc = np.zeros((n_s, n, n))
-    cc = np.zeros((n_s, n, n))
+    n_s, _, n_m = phi.shape
+    n = n_m + k_v.shape[0]
+    kc = np.empty((n_s, n, n))
+    cc = np.empty((n_s, n, n))
     for t in range(n_s):
-        k, c = kc[t], cc[t]
-        for i in range(n_m):
-            k[i, i] = omega[i] * omega[i]
-            c[i, i] = 2.0 * zeta[i] * omega[i]
-        for w in range(n_w):
-            kw, cw = kt[w], ct[w]
-            for i in range(n_m):
-                pk, pc = phi[t, w, i] * kw, phi[t, w, i] * cw
-                for j in range(n_m):
-                    k[i, j] += pk * phi[t, w, j] + speed * pc * dphi[t, w, j]
-                    c[i, j] += pc * phi[t, w, j]
-                for d in range(n_v):
-                    ew = e[w, d]
-                    if ew != 0.0:
-                        k[i, n_m + d] -= pk * ew
-                        c[i, n_m + d] -= pc * ew
-                        k[n_m + d, i] -= (pk + speed * cw * dphi[t, w, i]) * ew
-                        c[n_m + d, i] -= pc * ew
-        for a in range(n_v):
-            for b in range(n_v):
-                k[n_m + a, n_m + b] = k_v[a, b]
-                c[n_m + a, n_m + b] = c_v[a, b]
+        _coupled_step(phi[t], dphi[t], kt, ct, e, omega, zeta, k_v, c_v, speed, kc[t], cc[t])
     return kc, cc
 
+
+@_jit
+def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
+                    ct: np.ndarray, e: np.ndarray, omega: np.ndarray, zeta: np.ndarray,
+                    k_v: np.ndarray, c_v: np.ndarray, speed: float, f: np.ndarray,
+                    x0: np.ndarray, v0: np.ndarray, a0: float, a1: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`newmark_time_varying` through the matrices of :func:`coupled_matrices`, each
+    step's formed when it is needed (two steps held, in cache; no (n_s, n, n) arrays).
+
+    Returns x, v (n_s, n) and the last step's stiffness and damping (n, n).
+    """
+    n_s, n = f.shape
+    x = np.empty((n_s, n))
+    v = np.empty((n_s, n))
+    x[0], v[0] = x0, v0
+    keff = np.empty((n, n))
+    rhs = np.empty(n)
+    k0, c0 = np.empty((n, n)), np.empty((n, n))
+    k1, c1 = np.empty((n, n)), np.empty((n, n))
+    _coupled_step(phi[0], dphi[0], kt, ct, e, omega, zeta, k_v, c_v, speed, k0, c0)
+    for i in range(n_s - 1):
+        _coupled_step(phi[i + 1], dphi[i + 1], kt, ct, e, omega, zeta, k_v, c_v, speed, k1, c1)
+        _newmark_step(m, c1, c0, k1, k0, f[i], f[i + 1], x[i], v[i], a0, a1, keff, rhs,
+                      x[i + 1], v[i + 1])
+        k0, k1 = k1, k0
+        c0, c1 = c1, c0
+    return x, v, k0, c0
 
 _LAGRANGE_POINTS = np.array([0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0])
 

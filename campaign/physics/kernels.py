@@ -5,7 +5,8 @@
   m_nt at every node;
 - :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
 - :func:`coupled_matrices` and :func:`newmark_time_varying`: the step-varying damping and
-  stiffness of the truck on the modal bridge, and the Newmark steps through them;
+  stiffness of the truck on the modal bridge, and the Newmark steps through them
+  (:func:`coupled_newmark` does both, forming each step's matrices as it needs them);
 - :func:`line_values_at`: the mode shapes (and slopes) under every wheel at every step.
 
 Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
@@ -168,6 +169,28 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     return _compiled().coupled_matrices(*arrays, float(speed))
+
+
+def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
+                    ct: np.ndarray, e: np.ndarray, omega: np.ndarray, zeta: np.ndarray,
+                    k_v: np.ndarray, c_v: np.ndarray, speed: float, f: np.ndarray,
+                    x0: np.ndarray, v0: np.ndarray, a0: float, a1: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`newmark_time_varying` through the matrices of :func:`coupled_matrices` (same
+    arguments as the two), each step's matrices formed as the step needs them, so the
+    (n_s, n, n) stiffness and damping are never stored: the same x, v exactly.
+
+    Returns
+    -------
+    x, v : ndarray (n_s, n)
+        Displacements and velocities at every step.
+    k_last, c_last : ndarray (n, n)
+        Stiffness and damping of the last step (those of the free vibration that follows).
+    """
+    arrays = (np.ascontiguousarray(a, dtype=float)
+              for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
+    vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
+    return _compiled().coupled_newmark(*arrays, float(speed), *vectors, float(a0), float(a1))
 
 
 def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: np.ndarray,

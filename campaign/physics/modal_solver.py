@@ -37,21 +37,28 @@ def _wheel_modes(system: BridgeSystem, x: np.ndarray, y: np.ndarray) -> _WheelMo
     return _WheelModes(lines.at(x, index), lines.at(x, index, dx=1))
 
 
+def _coupling(system: BridgeSystem, vehicle: Vehicle):
+    """Mass (n, n) of modal bridge + vehicle, and the modes' circular frequencies and damping
+    ratios (n_m,)."""
+    om = system.modes.omega
+    n_m = om.size
+    n = n_m + vehicle.n_dof
+    mc = np.zeros((n, n))
+    mc[:n_m, :n_m] = np.eye(n_m)
+    mc[n_m:, n_m:] = vehicle.M
+    return mc, om, modal_damping_ratios(om, system.alpha, system.beta)
+
+
 def _coupled_matrices(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, speed: float):
     """Mass (n, n), damping and stiffness (n_s, n, n) of modal bridge + vehicle, n = n_m + n_v.
 
     The tyres couple them: F = P + kt (u_d - w_b + r) + ct (u_d' - w_b' - v dw_b/dx + r'),
     with w_b = Phi_w q under each wheel.
     """
-    om = system.modes.omega
-    n_m, n_s = om.size, wm.phi.shape[0]
-    n = n_m + vehicle.n_dof
+    mc, om, zeta = _coupling(system, vehicle)
+    n_m, n_s, n = om.size, wm.phi.shape[0], mc.shape[0]
     e, kt, ct = vehicle.tyre_matrix(), vehicle.kt, vehicle.ct
-    zeta = modal_damping_ratios(om, system.alpha, system.beta)
     qq, uu = slice(0, n_m), slice(n_m, n)
-    mc = np.zeros((n, n))
-    mc[qq, qq] = np.eye(n_m)
-    mc[uu, uu] = vehicle.M
     if kernels.enabled():
         kc, cc = kernels.coupled_matrices(wm.phi, wm.dphi, kt, ct, e, om, zeta, vehicle.K,
                                           vehicle.C, speed)
@@ -155,9 +162,18 @@ def _integrate_coupled(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, 
     last = np.flatnonzero(touching)
     j = min(int(last[-1]) + 1 if last.size else 0, fc.shape[0] - 1)
     head = _WheelModes(wm.phi[: j + 1], wm.dphi[: j + 1])
-    mc, cc, kc = _coupled_matrices(system, vehicle, head, speed)
-    x, v = integrate_time_varying(mc, cc, kc, fc[: j + 1], x0, v0, scheme, n_fixed=vehicle.n_dof)
+    if kernels.enabled() and scheme.delta == 0.5 and scheme.beta == 0.25:
+        # the same steps, each step's matrices formed as it is taken (none stored)
+        mc, om, zeta = _coupling(system, vehicle)
+        x, v, k_j, c_j = kernels.coupled_newmark(
+            mc, head.phi, head.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
+            vehicle.K, vehicle.C, speed, fc[: j + 1], x0, v0, scheme.a0, scheme.a1)
+    else:
+        mc, cc, kc = _coupled_matrices(system, vehicle, head, speed)
+        x, v = integrate_time_varying(mc, cc, kc, fc[: j + 1], x0, v0, scheme,
+                                      n_fixed=vehicle.n_dof)
+        k_j, c_j = kc[j], cc[j]
     if j == fc.shape[0] - 1:
         return x, v
-    x_free, v_free, _ = integrate_linear(mc, cc[j], kc[j], fc[j:], x[-1], v[-1], scheme)
+    x_free, v_free, _ = integrate_linear(mc, c_j, k_j, fc[j:], x[-1], v[-1], scheme)
     return np.concatenate([x, x_free[1:]]), np.concatenate([v, v_free[1:]])
