@@ -172,3 +172,33 @@ def test_compiled_coupled_matrices_equal_the_numpy_ones(monkeypatch):
     for got, want in zip(fast, ref, strict=True):
         # the same sums over the wheels in another order: round-off of the largest entry
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())
+
+
+def test_the_fused_coupled_steps_equal_the_stored_matrices_exactly():
+    # coupled_newmark forms each step's matrices as it takes the step; the stored-matrix path
+    # (coupled_matrices, then newmark_time_varying) does the same arithmetic: bit for bit
+    from campaign.physics import modal_solver
+    from campaign.physics.bridge import modal_damping_ratios
+    from campaign.physics.interaction import kinematics
+
+    model = engine.build_model(PlateParams(), TruckParams(), SolverParams())
+    system, vehicle = model.system, model.vehicle
+    road = engine.road_for(model, RoadParams(), np.random.default_rng(9), 15.0)
+    kin = kinematics(vehicle, system.bridge.length, model.y_centre(1.5), 15.0,
+                     model.solver.dt, RoadParams().approach, road, model.solver.free_vibration)
+    wm = modal_solver._wheel_modes(system, kin.x[::3], kin.y)
+    assert np.count_nonzero(wm.phi) > 0
+    mc, cc, kc = modal_solver._coupled_matrices(system, vehicle, wm, 15.0)
+    rng = np.random.default_rng(1)
+    n_s, n = wm.phi.shape[0], mc.shape[0]
+    f = rng.normal(0.0, 1e4, (n_s, n))
+    x0, v0 = rng.normal(0.0, 1e-3, n), rng.normal(0.0, 1e-2, n)
+    scheme = model.scheme
+    x_ref, v_ref = kernels.newmark_time_varying(mc, cc, kc, f, x0, v0, scheme.a0, scheme.a1)
+    om = system.modes.omega
+    zeta = modal_damping_ratios(om, system.alpha, system.beta)
+    x, v, k_last, c_last = kernels.coupled_newmark(
+        mc, wm.phi, wm.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
+        vehicle.K, vehicle.C, 15.0, f, x0, v0, scheme.a0, scheme.a1)
+    assert np.array_equal(x, x_ref) and np.array_equal(v, v_ref)
+    assert np.array_equal(k_last, kc[-1]) and np.array_equal(c_last, cc[-1])

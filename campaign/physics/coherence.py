@@ -22,6 +22,8 @@ cross-spectrum is gamma_i times the line's power, and both tracks keep the exact
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.special import k1
 
@@ -102,5 +104,16 @@ def track_phases(rng: np.random.Generator, model: str, freq: np.ndarray, spacing
     if n_tracks != 2:
         raise ValueError(f"track_coherence {model!r} is defined for 2 tracks, not {n_tracks}")
     draws = rng.uniform(0.0, 2.0 * np.pi, size=(2, n_lines))
-    spread = phase_spread(coherence(model, freq, spacing))
+    freq = np.ascontiguousarray(freq, dtype=float)
+    spread = _spread(model, float(spacing), freq.tobytes())
     return np.stack([draws[0], draws[0] + spread * (draws[1] / np.pi - 1.0)])
+
+
+@functools.lru_cache(maxsize=8)
+def _spread(model: str, spacing: float, freq: bytes) -> np.ndarray:
+    """:func:`phase_spread` of the coherence of the lines ``freq`` (float64 bytes), kept for
+    the next crossing: the crossings of a campaign share their lines and track spacing, and
+    the bisection is about 5 ms of each (read-only result)."""
+    out = phase_spread(coherence(model, np.frombuffer(freq, dtype=float), spacing))
+    out.flags.writeable = False
+    return out
