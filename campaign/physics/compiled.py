@@ -201,6 +201,15 @@ def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndar
 
 
 @_jit
+def _touches(phi: np.ndarray, dphi: np.ndarray) -> bool:
+    """Whether a wheel's mode shapes or slopes (n_m,) are not all zero (it is on the bridge)."""
+    for i in range(phi.shape[0]):
+        if phi[i] != 0.0 or dphi[i] != 0.0:
+            return True
+    return False
+
+
+@_jit
 def _coupled_step(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
                   e: np.ndarray, omega: np.ndarray, zeta: np.ndarray, k_v: np.ndarray,
                   c_v: np.ndarray, speed: float, k: np.ndarray, c: np.ndarray) -> None:
@@ -213,6 +222,8 @@ def _coupled_step(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndar
         k[i, i] = omega[i] * omega[i]
         c[i, i] = 2.0 * zeta[i] * omega[i]
     for w in range(n_w):
+        if not _touches(phi[w], dphi[w]):
+            continue  # a wheel off the bridge adds only zeros
         kw, cw = kt[w], ct[w]
         for i in range(n_m):
             pk, pc = phi[w, i] * kw, phi[w, i] * cw
