@@ -281,7 +281,11 @@ def test_statistics_on_two_processes_killed_after_the_spooled_scenario(tmp_path,
     got, want = _stats_tables(store), _stats_tables(reference)
     for n in want:
         pd.testing.assert_frame_equal(got[n], want[n], check_exact=True)
-    assert verify_store(store).ok and stats_current(store)
+    # the killed computation's temporary tables and spool are gone with the next one
+    assert [p.name for p in (store / "stats").iterdir() if p.name.startswith(".")] == [".lock"]
+    report = verify_store(store)
+    assert report.ok and stats_current(store)
+    assert "temporary file(s) in stats/" not in " ".join(report.notes)
 
 
 def test_verify_finds_real_damage(tmp_path, reference):

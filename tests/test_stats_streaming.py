@@ -37,7 +37,7 @@ from campaign.analysis.statistics import seed_statistics
 from campaign.analysis.tables import compute_stats, process_mapper, stats_current, table_names
 from campaign.cli import app
 from campaign.columns import FACTOR_VALUES, PLANE_MOMENTS, SCENARIO_KEYS
-from campaign.errors import ReportError
+from campaign.errors import ReportError, StoreLockedError
 from campaign.report import html as html_module
 from campaign.report import run_report
 from campaign.report.figures import theta_curves
@@ -297,7 +297,7 @@ def test_tables_of_local_processes_travel_as_files(store, streamed, tmp_path):
     for name in table_names():
         pd.testing.assert_frame_equal(getattr(written, name), streamed[name], check_exact=True)
     assert stats_current(copy)
-    assert not [p.name for p in (copy / "stats").iterdir() if p.name.startswith(".")]
+    assert [p.name for p in (copy / "stats").iterdir() if p.name.startswith(".")] == [".lock"]
 
 
 def test_row_groups_are_bounded_and_do_not_change_the_tables(store, streamed, tmp_path,
@@ -339,4 +339,30 @@ def test_the_sink_takes_frames_and_spooled_files(tmp_path):
             TableSink(["t"], tmp_path / "other") as sink:
         sink.add({"t": first})
         sink.add(spool_tables({"t": first.rename(columns={"b": "c"})}, sink.spool))
-    assert sorted(p.name for p in (tmp_path / "other").iterdir()) == []
+    assert sorted(p.name for p in (tmp_path / "other").iterdir()) == [".lock"]
+
+
+def test_a_second_computation_waits_its_turn_and_the_next_clears_a_killed_ones_files(tmp_path):
+    # The sink holds stats/.lock: another sink on the same directory stops at once with a
+    # one-line error and touches nothing; the files a killed computation left (a temporary
+    # table, a spool with a part in it) are removed by the next one, and only by it.
+    directory = tmp_path / "stats"
+    directory.mkdir()
+    stale_tmp = directory / ".factors.parquet.123.abcdef01.tmp"
+    stale_tmp.write_bytes(b"torn")
+    stale_spool = directory / ".spool.123.abcdef01"
+    stale_spool.mkdir()
+    (stale_spool / "x.factors.parquet").write_bytes(b"part")
+    frame = pd.DataFrame({"a": [1.0, 2.0]})
+    with TableSink(["t"], directory) as sink:
+        assert not stale_tmp.exists() and not stale_spool.exists()
+        assert sink.spool.is_dir()
+        with pytest.raises(StoreLockedError, match="another statistics computation") as err:
+            TableSink(["t"], directory).__enter__()
+        assert "\n" not in str(err.value) and sink.spool.is_dir()
+        sink.add({"t": frame})
+        sink.commit(b"{}")
+    pd.testing.assert_frame_equal(pd.read_parquet(directory / "t.parquet"), frame)
+    assert sorted(p.name for p in directory.iterdir()) == [".lock", "manifest.json", "t.parquet"]
+    with TableSink(["t"], directory):  # the lock was released with the first sink
+        pass

@@ -11,6 +11,12 @@ A part arrives either as a DataFrame or as a Parquet file a worker process wrote
 sink's spool directory (:func:`spool_tables`; a dot directory in ``stats/``, removed with the
 temporary files): the worker's tables then travel as file names, and this process copies them
 a row group at a time, so its memory does not grow with a scenario's size.
+
+One computation writes a directory at a time: the sink holds an exclusive lock on its
+``.lock`` file (:func:`campaign.store.lock.hold_lock`, released by the kernel however the
+process ends), so a second report on the same store stops at once with a one-line error, and
+the temporary files and spools it finds there are those of a computation that was killed: it
+removes them.
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ import pyarrow.parquet as pq
 
 from campaign.analysis.memory import give_back
 from campaign.store.atomic import atomic_write_bytes, fsync_dir
+from campaign.store.layout import TABLES_LOCK, leftovers
+from campaign.store.lock import hold_lock
 
 MANIFEST = "manifest.json"
 PART_ROWS = 1 << 17
@@ -128,9 +136,17 @@ class TableSink:
         return self.directory / f".spool.{self.tag}"
 
     def __enter__(self) -> TableSink:
-        self.directory.mkdir(parents=True, exist_ok=True)
-        (self.directory / MANIFEST).unlink(missing_ok=True)
-        self.spool.mkdir()
+        self._lock = hold_lock(self.directory / TABLES_LOCK, busy=(
+            f"{self.directory} is being written by another statistics computation; wait for "
+            "it to finish"))
+        self._lock.__enter__()  # creates the directory
+        try:
+            remove_leftovers(self.directory)
+            (self.directory / MANIFEST).unlink(missing_ok=True)
+            self.spool.mkdir()
+        except BaseException:
+            self._lock.__exit__(None, None, None)
+            raise
         return self
 
     def _writer(self, name: str, schema: pa.Schema) -> pq.ParquetWriter:
@@ -182,6 +198,18 @@ class TableSink:
         for writer in self.writers.values():
             writer.close()
         self.writers.clear()
-        for name in self.names:
-            self._tmp(name).unlink(missing_ok=True)
-        shutil.rmtree(self.spool, ignore_errors=True)
+        try:
+            for name in self.names:
+                self._tmp(name).unlink(missing_ok=True)
+            shutil.rmtree(self.spool, ignore_errors=True)
+        finally:
+            self._lock.__exit__(None, None, None)
+
+
+def remove_leftovers(directory: Path) -> None:
+    """Delete the leftovers of killed computations (the caller holds the directory's lock)."""
+    for path in leftovers(directory):
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)

@@ -40,6 +40,8 @@ JOB_TABLE = "jobs.parquet"
 INTERNAL = (LOCK, TMP)
 """Names under the store directory that are not results (a directory holding only these is
 as good as empty)."""
+TABLES_LOCK = ".lock"
+"""The lock file of a directory of tables such as ``stats/`` (held while they are written)."""
 STATUS_KEYS = ("kind", "path", "speed", "road_class", "damping_ratio")
 """Columns of the planned-job list that ``campaign status`` groups by."""
 
@@ -195,3 +197,12 @@ def json_default(value: Any) -> Any:
         return value.item()
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
+
+
+def leftovers(directory: Path) -> list[Path]:
+    """The leftovers of an interrupted write in a directory of tables such as ``stats/``: its
+    dot names (temporary tables, spools), the lock file excepted."""
+    if not directory.is_dir():
+        return []
+    return sorted(p for p in directory.iterdir()
+                  if p.name.startswith(".") and p.name != TABLES_LOCK)

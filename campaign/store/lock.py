@@ -25,8 +25,15 @@ except ImportError:  # not POSIX: concurrent launches are not detected
 
 
 @contextlib.contextmanager
-def hold_lock(lock_path: Path) -> Iterator[None]:
+def hold_lock(lock_path: Path, busy: str | None = None) -> Iterator[None]:
     """Hold the lock of the store whose ``.lock`` is ``lock_path`` (creates its folder).
+
+    Parameters
+    ----------
+    lock_path : Path
+    busy : str, optional
+        The error's text when another process holds it (its holder is appended); default:
+        the store is being written by another launch.
 
     Raises
     ------
@@ -41,8 +48,10 @@ def hold_lock(lock_path: Path) -> Iterator[None]:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
+                holder = lock_holder(lock_path)
                 raise StoreLockedError(
-                    f"{root} is being written by another launch ({lock_holder(lock_path)});"
+                    f"{busy} ({holder})" if busy else
+                    f"{root} is being written by another launch ({holder});"
                     " wait for it to finish, or choose another --store"
                 ) from None
         holder = {"pid": os.getpid(), "host": socket.gethostname(),

@@ -40,7 +40,7 @@ from campaign.errors import StoreError
 from campaign.store.checksums import Digest
 from campaign.store.compacted import MANIFEST, Location, locate, read_manifest
 from campaign.store.filecheck import Slice, file_problems
-from campaign.store.layout import JOB_TABLE, META, QUARANTINE, STATS_DIR, read_record
+from campaign.store.layout import JOB_TABLE, META, QUARANTINE, STATS_DIR, leftovers, read_record
 from campaign.store.store import Store
 
 
@@ -304,10 +304,10 @@ def _check_stats(st: Store, out: Verification) -> None:
     if not directory.is_dir():
         return
     manifest = directory / "manifest.json"
-    leftovers = [p for p in directory.iterdir() if p.name.startswith(".")]
-    if leftovers:
-        out.notes.append(f"{len(leftovers)} temporary file(s) in stats/ (an interrupted "
-                         "computation): ignored")
+    left = leftovers(directory)
+    if left:
+        out.notes.append(f"{len(left)} temporary file(s) in stats/ (an interrupted "
+                         "computation): ignored; the next report removes them")
     if not manifest.is_file():
         if any(directory.glob("*.parquet")):
             out.notes.append("stats/ has no manifest (an interrupted computation): ignored; "
