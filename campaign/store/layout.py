@@ -73,7 +73,7 @@ double the largest table. ``wa_*`` are the exact Wood-Armer design envelopes (nu
 """
 assert set(SCHEMAS) == set(TABLES)
 _VALUES = {c for cols in VALUE_COLUMNS.values() for c in cols}
-_GRID = {c for cols in GRID_COLUMNS.values() for c in cols}
+_DICTIONARY = {c for cols in GRID_COLUMNS.values() for c in cols} | {"seed"}
 _ARROW_TYPES = {"float64": pa.float64(), "string": pa.string()}
 assert set(_ARROW_TYPES) == set(SWEPT_TYPES)
 
@@ -135,13 +135,14 @@ def _typed(value: Any, typ: pa.DataType) -> Any:
 
 
 def parquet_options(names: list[str]) -> dict[str, Any]:
-    """Writer options of the data files: zstd, the grid columns (x, y, theta)
+    """Writer options of the data files: zstd, the grid columns (x, y, theta) and the seed
     dictionary-encoded, moments byte-stream-split (lossless, ~half size), and a CRC-32
     checksum in every page header (Parquet format specification, ``PageHeader.crc``), checked
-    by the store's reads. The key columns hold one value per file: plain-encoded, zstd
-    reduces them to a few bytes, and they write and read faster than through a dictionary
-    (about 3 and 1.5 ms less for a plate job's planes file)."""
-    return {"compression": "zstd", "use_dictionary": [c for c in names if c in _GRID],
+    by the store's reads. The other key columns (text and floats) hold one value per file:
+    plain-encoded, zstd reduces them to a few hundred bytes and they write faster than through
+    a dictionary (about 3 ms less for a plate job's planes file); a plain integer column would
+    not (24 kB instead of 0.8 kB there)."""
+    return {"compression": "zstd", "use_dictionary": [c for c in names if c in _DICTIONARY],
             "use_byte_stream_split": [c for c in names if c in _VALUES],
             "write_page_checksum": True}
 
