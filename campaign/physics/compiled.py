@@ -333,7 +333,7 @@ def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: n
             h = edges[e + 1] - edges[e]
             xi = min(max((xv - edges[e]) / h, 0.0), 1.0)
             for k in range(4):
-                lw[k] = _lagrange(xi, k, dx) if dx == 0 else _lagrange(xi, k, dx) / h
+                lw[k] = _lagrange(xi, k, dx) / (1.0 if dx == 0 else h)
             ln = line[w]
             for o in range(n_out):
                 out[t, w, o] = (lw[0] * values[o, ln, e, 0] + lw[1] * values[o, ln, e, 1]
