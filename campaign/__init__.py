@@ -12,6 +12,15 @@ from campaign.version import __version__
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
-from campaign.api import launch, load_stats, open_store  # noqa: E402
-
 __all__ = ["__version__", "launch", "load_stats", "open_store"]
+
+
+def __getattr__(name: str):  # noqa: ANN202 - the API's functions, imported when first asked for
+    """``campaign.launch`` and the rest of :mod:`campaign.api`, imported on first use: a worker
+    process that unpickles one function of a stage imports that stage only (importing the whole
+    API took about 1 s more on this machine's cores)."""
+    if name in __all__:
+        from campaign import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'campaign' has no attribute {name!r}")

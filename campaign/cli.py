@@ -187,7 +187,7 @@ def verify(
                          "recomputes them, bit-identical.")] = False,
 ) -> None:
     """Check that a store is consistent: every done job's files readable, of their recorded size
-    and SHA-256, complete; no rows without a done job; statistics complete; list the problems.
+    and hash, complete; no rows without a done job; statistics complete; list the problems.
 
     Leftovers of an interrupted launch or compaction that no reader counts (temporary files,
     jobs committed but not yet published) are notes, not problems: the next launch finishes

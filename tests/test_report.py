@@ -307,5 +307,8 @@ def test_a_report_reads_each_job_record_once(store, report, tmp_path, monkeypatc
     checked = store_mod.StoreSnapshot(store)  # records and done ids from the health check
     checked.assert_healthy()
     assert checked._records is not None and checked._done is not None
+    looked = len(reads)
+    checked.assert_healthy()  # passed once: the snapshot does not look again
+    assert len(reads) == looked > 0
     assert checked.records() == store_mod.Store(store).records()
     assert checked.done_ids() == store_mod.Store(store).done_ids()

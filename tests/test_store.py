@@ -165,12 +165,36 @@ def test_a_directory_that_is_not_a_store_is_never_used(tmp_path):
     Store(tmp_path / "empty").prepare(_meta())  # a new or empty directory is fine
 
 
-def test_each_record_holds_the_size_and_sha256_of_its_files(store):
-    import hashlib
+def test_each_record_holds_the_size_and_blake3_hash_of_its_files(store):
+    from blake3 import blake3
 
     rec = json.loads((store.jobs_dir / "t1.json").read_text())
     for table in ("envelopes", "planes"):
         data = store.data_path(table, "total", "t1").read_bytes()
-        assert rec["files"][table] == {"size": len(data),
-                                       "sha256": hashlib.sha256(data).hexdigest()}
+        assert rec["files"][table] == {"size": len(data), "blake3": blake3(data).hexdigest()}
     assert "files" not in json.loads((store.jobs_dir / "t3.json").read_text())  # failed
+
+
+def test_a_record_of_an_older_store_is_checked_with_its_sha256(store):
+    # Stores written before BLAKE3 hold SHA-256 entries (FIPS 180-4): their files are read and
+    # checked with SHA-256, and a flipped byte is still found.
+    import hashlib
+
+    from campaign.store.verify import verify_store
+
+    want = store.read_job_tables("envelopes", ["t1"])["t1"]
+    path = store.jobs_dir / "t1.json"
+    rec = json.loads(path.read_text())
+    for table in ("envelopes", "planes"):
+        data = store.data_path(table, "total", "t1").read_bytes()
+        rec["files"][table] = {"size": len(data), "sha256": hashlib.sha256(data).hexdigest()}
+    path.write_text(json.dumps(rec))
+    assert Store(store.root).read_job_tables("envelopes", ["t1"])["t1"].equals(want)
+    assert verify_store(store.root).ok
+    victim = store.data_path("envelopes", "total", "t1")
+    raw = bytearray(victim.read_bytes())
+    raw[len(raw) // 2] ^= 0xFF  # same size: only the hash tells
+    victim.write_bytes(bytes(raw))
+    with pytest.raises(StoreError, match="its SHA-256 is not the recorded one"):
+        Store(store.root).read_job_tables("envelopes", ["t1"])
+    assert not verify_store(store.root).ok

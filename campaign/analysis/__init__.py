@@ -12,14 +12,23 @@ arrays, scenarios), :mod:`~campaign.analysis.reading` (the one reader of data fi
 (confidence of the mean FDAF per scenario).
 """
 
-from campaign.analysis.amplification import Amplification, amplification
-from campaign.analysis.critical import critical_orientations
-from campaign.analysis.design import design_moments, design_planes, wood_armer_bound
-from campaign.analysis.extremes import extreme_value_table, sample_extremes
-from campaign.analysis.factors import job_factors, node_daf
-from campaign.analysis.statistics import bootstrap_mean_ci, grouped_statistics, seed_statistics
-from campaign.analysis.tables import StatsTables, compute_stats, load_stats, stats_current
+from importlib import import_module
 
+# imported now: the function shares its name with its module, which importing a submodule
+# binds on the package (numpy only)
+from campaign.analysis.amplification import Amplification, amplification
+
+_HOMES = {
+    "critical": ("critical_orientations",),
+    "design": ("design_moments", "design_planes", "wood_armer_bound"),
+    "extremes": ("extreme_value_table", "sample_extremes"),
+    "factors": ("job_factors", "node_daf"),
+    "statistics": ("bootstrap_mean_ci", "grouped_statistics", "seed_statistics"),
+    "tables": ("StatsTables", "compute_stats", "load_stats", "stats_current"),
+}
+"""Module of each name the package offers (imported on first use: a process that needs one
+module, e.g. a worker drawing a figure, does not import scipy.stats for the others)."""
+_HOME = {name: module for module, names in _HOMES.items() for name in names}
 __all__ = [
     "Amplification",
     "StatsTables",
@@ -39,3 +48,10 @@ __all__ = [
     "stats_current",
     "wood_armer_bound",
 ]
+
+
+def __getattr__(name: str):  # noqa: ANN202 - any of the names above
+    """One of the package's names, from its module."""
+    if name in _HOME:
+        return getattr(import_module(f"campaign.analysis.{_HOME[name]}"), name)
+    raise AttributeError(f"module 'campaign.analysis' has no attribute {name!r}")

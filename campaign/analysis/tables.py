@@ -120,14 +120,18 @@ def _serial(fn: Callable, items: Iterable) -> Iterator:
     return map(fn, items)
 
 
-WORKER_IDLE_S = 1.0
-"""A statistics worker with no scenario left exits after this idle time (s), so the heap it
-kept of its last scenario (about 0.4 GB on the nine-scenario store of 3,600 crossings) is
-given back before the report draws its figures."""
+WORKER_IDLE_S = 30.0
+"""A local worker process with no task left exits after this idle time (s). The report draws
+its figures within it of the statistics, so the same processes draw them: a second start and
+import of the worker code took about 4 s on two cores. A statistics worker gives its
+scenario's heap back after each scenario (:func:`campaign.analysis.memory.give_back`)."""
 
 
-def _in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
-    """``fn`` on every item in ``jobs`` local processes (joblib); results in the items' order."""
+def in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
+    """``fn`` on every item in ``jobs`` local processes (joblib); results in the items' order.
+
+    The statistics and the report's figures both run here, so they share one set of worker
+    processes (joblib reuses its loky processes for calls of the same configuration)."""
     from joblib import Parallel, delayed, parallel_config
 
     with parallel_config(backend="loky", idle_worker_timeout=WORKER_IDLE_S):
@@ -137,7 +141,7 @@ def _in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
 def process_mapper(jobs: int) -> Mapper | None:
     """The mapper that runs the scenarios on ``jobs`` local processes, in order (None for one:
     this process). Each worker reads its scenario's files itself; only the tables travel."""
-    return partial(_in_processes, jobs) if jobs > 1 else None
+    return partial(in_processes, jobs) if jobs > 1 else None
 
 
 def spooled_tables(root: str, sj: ScenarioJobs, params: StatsParams, directory: str

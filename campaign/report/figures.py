@@ -95,7 +95,8 @@ def _periodic(theta: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.nda
 
 def theta_figure(factors: pd.DataFrame, critical: pd.DataFrame, title: str) -> Figure:
     """Max/Min m_n and m_nt over the deck versus plane orientation, static and total (Fig. 10)."""
-    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    fig = Figure(figsize=(11, 4.2))
+    fixed_margins(fig, 1, 2, (0.75, 0.15, 0.55, 0.65), (0.9, 0.0))
     axes = fig.subplots(1, 2)
     for ax, (hi, lo, name) in zip(axes, (("mn_sag", "mn_hog", "m_n"),
                                          ("mnt_pos", "mnt_neg", "m_nt")), strict=True):
@@ -124,15 +125,37 @@ def _scenario_label(row: pd.Series, cols: list[str]) -> str:
     return "/".join(parts)
 
 
-def panel_grid(n: int, width: float = 3.4, height: float = 3.0) -> tuple[Figure, np.ndarray]:
-    """A figure with ``n`` panels in rows of five (size in inches per panel)."""
+def panel_grid(n: int, width: float = 3.4, height: float = 3.0, *, below: float = 0.0,
+               title_lines: int = 1, constrained: bool = False) -> tuple[Figure, np.ndarray]:
+    """A figure with ``n`` panels in rows of five (size in inches per panel).
+
+    The panels are placed by fixed margins (:func:`fixed_margins`) that fit one-line panel
+    titles and horizontal tick labels; ``below`` adds room (in) under every panel for rotated
+    tick labels (:func:`rotated_room`), ``title_lines`` room for longer titles.
+    ``constrained`` uses matplotlib's constrained layout instead (a legend outside the panels
+    needs it; it took about twice the time to render).
+    """
     n_col = max(1, min(5, n))
     n_row = max(1, -(-n // n_col))
-    fig = Figure(figsize=(width * n_col, height * n_row), layout="constrained")
+    size = (width * n_col, height * n_row + below * n_row)
+    if constrained:
+        fig = Figure(figsize=size, layout="constrained")
+    else:
+        fig = Figure(figsize=size)
+        title = 0.22 * (title_lines - 1)
+        fixed_margins(fig, n_row, n_col, (0.75, 0.15, 0.5 + below, 0.62 + title),
+                      (0.8, 0.75 + below + title))
     axes = np.atleast_1d(fig.subplots(n_row, n_col, squeeze=False).ravel())
     for ax in axes[n:]:
         ax.set_visible(False)
     return fig, axes
+
+
+def rotated_room(labels: list[str], size_pt: float = 7.0) -> float:
+    """Height (in) that tick labels of ``size_pt`` points turned upright take below a panel,
+    beyond that of a horizontal label (about 0.6 em a character)."""
+    longest = max((len(s) for s in labels), default=0)
+    return max(0.0, longest * size_pt * 0.6 / 72.0 - 0.15)
 
 
 def series_colours(n: int) -> list:
@@ -149,7 +172,9 @@ def daf_box_figure(factors: pd.DataFrame, quantity: str, code_factor: float) -> 
     f = factors[factors["theta"].isna() & factors["moment"].isin(SUMMARY_MOMENTS)]
     cols = varying_columns(f)
     moments = present_moments(f)
-    fig, axes = panel_grid(len(moments))
+    first = f.groupby(cols, dropna=False, sort=True, observed=True).head(1)
+    fig, axes = panel_grid(len(moments), below=rotated_room(
+        [_scenario_label(r, cols) for _, r in first.iterrows()]))
     for ax, m in zip(axes, moments, strict=False):
         groups = f[f["moment"] == m].groupby(cols, dropna=False, sort=True, observed=True)
         data = [g[quantity].dropna().to_numpy() for _, g in groups]

@@ -68,7 +68,7 @@ def key_figure(summary: pd.DataFrame, key: str, quantity: str, code_factor: floa
                       series_colours(len(groups)), strict=True))
     is_num = numeric(s[key])
     cats = sorted(s[key].dropna().astype(str).unique()) if not is_num else []
-    fig, axes = panel_grid(len(moments))
+    fig, axes = panel_grid(len(moments), constrained=True)  # the legend is outside the panels
     for ax, m in zip(axes, moments, strict=False):
         for i, (k, g) in enumerate(s[s["moment"] == m].groupby(lines, dropna=False, sort=True,
                                                                observed=True)):
@@ -146,7 +146,7 @@ def random_figure(drawn: pd.DataFrame, key: str, quantity: str, code_factor: flo
     points (one per crossing), the least-squares line through them, the code factor dashed
     red, Spearman's rho and its p-value in each panel's title."""
     moments = present_moments(drawn)
-    fig, axes = panel_grid(len(moments))
+    fig, axes = panel_grid(len(moments), title_lines=2)
     for ax, m in zip(axes, moments, strict=False):
         g = drawn[drawn["moment"] == m]
         x, y = g[key].to_numpy(float), g[quantity].to_numpy(float)

@@ -13,6 +13,8 @@ from collections.abc import Callable, Iterable, Iterator
 
 from matplotlib.figure import Figure
 
+from campaign.analysis.tables import in_processes
+
 DPI = 90
 """Resolution of the PNG figures (dots per inch): the nine-scenario report stays under 5 MB."""
 
@@ -37,11 +39,10 @@ def render_all(draws: Iterable[Callable[[], Figure]], jobs: int = 1) -> Iterator
     draws : iterable of callables
         Figure recipes (picklable when ``jobs`` > 1).
     jobs : int
-        Worker processes (joblib); 1 draws in this process.
+        Worker processes (:func:`~campaign.analysis.tables.in_processes`); 1 draws in
+        this process.
     """
     if jobs <= 1:
         yield from map(draw_png, draws)
         return
-    from joblib import Parallel, delayed
-
-    yield from Parallel(n_jobs=jobs, return_as="generator")(delayed(draw_png)(d) for d in draws)
+    yield from in_processes(jobs, draw_png, draws)  # the statistics' processes, if still up

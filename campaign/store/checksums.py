@@ -1,20 +1,31 @@
-"""Size and SHA-256 of the store's data files, recorded when a file is written and checked when
-it is read, so that a truncated or silently altered file is never taken for a result.
+"""Size and hash of the store's data files, recorded when a file is written and checked when it
+is read, so that a truncated or silently altered file is never taken for a result.
 
-A job record holds ``files: {table: {"size": bytes, "sha256": hex}}`` for its own files; the
+A job record holds ``files: {table: {"size": bytes, "blake3": hex}}`` for its own files; the
 compaction manifest (:mod:`campaign.store.compacted`) holds the same for each merged file.
-SHA-256 is the FIPS 180-4 hash (:mod:`hashlib`).
+Files are hashed with BLAKE3 (256-bit, the reference implementation's Python binding
+:mod:`blake3`): on this project's 2-core machine it hashed 2.4 GB/s against SHA-256's 0.1-0.16
+GB/s, and checking every file a report reads took 16 % of its statistics with SHA-256. Stores
+written before hold ``"sha256"`` entries (FIPS 180-4, :mod:`hashlib`); they are checked with
+SHA-256, and a file written into such a store gets a BLAKE3 entry.
 """
 
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from blake3 import blake3
+
 _CHUNK = 1 << 20
 """Bytes read at a time when hashing a file."""
+ALGORITHMS: dict[str, Callable[[], Any]] = {"blake3": blake3, "sha256": hashlib.sha256}
+"""Hash name (the record's key) -> a new hash object; each gives 64 hex digits."""
+WRITTEN = "blake3"
+"""The hash of the files written now."""
 
 
 @dataclass(frozen=True)
@@ -25,58 +36,64 @@ class Digest:
     ----------
     size : int
         Length in bytes.
-    sha256 : str
-        SHA-256 of its bytes, 64 hex digits.
+    hexdigest : str
+        Its hash, 64 hex digits.
+    algorithm : str
+        Which hash (a key of :data:`ALGORITHMS`).
     """
 
     size: int
-    sha256: str
+    hexdigest: str
+    algorithm: str = WRITTEN
 
     def as_dict(self) -> dict[str, Any]:
-        """The record form, ``{"size": ..., "sha256": ...}``."""
-        return {"size": self.size, "sha256": self.sha256}
+        """The record form, ``{"size": ..., "<algorithm>": ...}``."""
+        return {"size": self.size, self.algorithm: self.hexdigest}
 
     @classmethod
     def from_dict(cls, value: Any) -> Digest | None:
         """The digest of a record entry, or None if the entry is absent or malformed."""
-        if not isinstance(value, dict):
+        if not isinstance(value, dict) or not isinstance(value.get("size"), int):
             return None
-        size, sha = value.get("size"), value.get("sha256")
-        if not isinstance(size, int) or not isinstance(sha, str) or len(sha) != 64:
-            return None
-        return cls(size, sha)
+        for name in ALGORITHMS:
+            hexdigest = value.get(name)
+            if isinstance(hexdigest, str) and len(hexdigest) == 64:
+                return cls(value["size"], hexdigest, name)
+        return None
 
 
-def digest_bytes(data: bytes) -> Digest:
-    """Size and SHA-256 of ``data``."""
-    return Digest(len(data), hashlib.sha256(data).hexdigest())
+def digest_bytes(data: bytes, algorithm: str = WRITTEN) -> Digest:
+    """Size and hash of ``data``."""
+    return Digest(len(data), ALGORITHMS[algorithm](data).hexdigest(), algorithm)
 
 
-def digest_file(path: Path) -> Digest:
-    """Size and SHA-256 of a file (read in 1 MiB chunks).
+def digest_file(path: Path, algorithm: str = WRITTEN) -> Digest:
+    """Size and hash of a file (read in 1 MiB chunks).
 
     Raises
     ------
     OSError
         The file cannot be read.
     """
-    h = hashlib.sha256()
+    h = ALGORITHMS[algorithm]()
     size = 0
     with open(path, "rb") as fh:
         while chunk := fh.read(_CHUNK):
             h.update(chunk)
             size += len(chunk)
-    return Digest(size, h.hexdigest())
+    return Digest(size, h.hexdigest(), algorithm)
 
 
-def mismatch(actual: Digest, expected: Digest | None) -> str | None:
-    """Why a file of digest ``actual`` is not the recorded one (None: it is, or none recorded)."""
+def mismatch(data: bytes, expected: Digest | None) -> str | None:
+    """Why a file of bytes ``data`` is not the recorded one (None: it is, or none recorded);
+    hashed with the recorded digest's hash."""
     if expected is None:
         return None
-    if actual.size != expected.size:
-        return f"truncated or extended: {actual.size} bytes, its record says {expected.size}"
-    if actual.sha256 != expected.sha256:
-        return "checksum mismatch: silently altered (its SHA-256 is not the recorded one)"
+    if len(data) != expected.size:
+        return f"truncated or extended: {len(data)} bytes, its record says {expected.size}"
+    if digest_bytes(data, expected.algorithm).hexdigest != expected.hexdigest:
+        name = "BLAKE3" if expected.algorithm == "blake3" else "SHA-256"
+        return f"checksum mismatch: silently altered (its {name} is not the recorded one)"
     return None
 
 
@@ -93,4 +110,5 @@ def size_mismatch(path: Path, expected: Digest | None) -> str | None:
     return None
 
 
-__all__ = ["Digest", "digest_bytes", "digest_file", "mismatch", "size_mismatch"]
+__all__ = ["ALGORITHMS", "WRITTEN", "Digest", "digest_bytes", "digest_file", "mismatch",
+           "size_mismatch"]

@@ -4,7 +4,7 @@ scenario, so that a store of thousands of jobs is a few dozen files.
 Each merged file holds the rows of its scenario's jobs one job after the other (by seed), in row
 groups of at most ``ROW_GROUP_ROWS`` rows, written like the jobs' own files (same columns, zstd,
 page checksums). The manifest ``compaction.json`` (:mod:`campaign.store.compacted`) gives each
-merged file's size, SHA-256 and the row range of every job in it. Every source file's SHA-256
+merged file's size, hash and the row range of every job in it. Every source file's hash
 is checked before its rows are copied: nothing damaged is ever merged.
 
 Crash safety: a partition directory (``<table>/kind=<kind>``) is rebuilt whole in ``.tmp``
@@ -198,7 +198,7 @@ def _compact_partition(st: Store, table: str, kind: str) -> int:
 
 
 def _job_tables(st: Store, table: str, locs: list[Location]) -> Iterator[tuple[str, pa.Table]]:
-    """Each job's rows, from sources whose SHA-256 is checked (each source read once)."""
+    """Each job's rows, from sources whose hash is checked (each source read once)."""
     cache: dict[Path, pa.Table] = {}
     for loc in locs:
         if loc.path not in cache:
@@ -227,7 +227,7 @@ def _merge(st: Store, table: str, scenario: tuple, locs: list[Location], build: 
 
     atomic.atomic_write(tmp, write, build)
     digest = digest_file(tmp)
-    name = f"{_scenario_name(scen)}-{digest.sha256[:12]}.parquet"
+    name = f"{_scenario_name(scen)}-{digest.hexdigest[:12]}.parquet"
     os.replace(tmp, build / name)
     entry = {**digest.as_dict(), "rows": sum(j[2] for j in jobs), "row_group_rows": ROW_GROUP_ROWS,
              "scenario": scen, "jobs": jobs}

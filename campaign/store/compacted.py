@@ -5,7 +5,7 @@ A store holds two layouts side by side (``campaign compact``, :mod:`campaign.sto
 * a job's own file ``<table>/kind=<kind>/<job_id>.parquet`` (its record holds its digest);
 * a compacted file ``<table>/kind=<kind>/<scenario>-<sha>.parquet`` holding the rows of several
   jobs of one scenario, one after the other; the manifest ``compaction.json`` at the store's root
-  holds, per compacted file (by its path relative to the store), its size, SHA-256, row count
+  holds, per compacted file (by its path relative to the store), its size, hash, row count
   and ``jobs``: ``[[job_id, first row, rows], ...]``.
 
 A file of a partition directory is compacted exactly when the manifest lists it; the directory
@@ -93,7 +93,7 @@ def read_manifest(root: Path) -> dict[str, Any]:
 def _check_entry(rel: str, entry: Any) -> None:
     """Raise ValueError unless ``entry`` is a well-formed manifest entry."""
     if not isinstance(entry, dict) or Digest.from_dict(entry) is None:
-        raise ValueError(f"{rel}: no size or sha256")
+        raise ValueError(f"{rel}: no size or hash")
     jobs = entry.get("jobs")
     if not isinstance(jobs, list) or not all(
         isinstance(j, list) and len(j) == 3 and isinstance(j[0], str) for j in jobs

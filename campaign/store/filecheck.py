@@ -1,4 +1,4 @@
-"""What ``campaign verify`` checks in one data file: its size and SHA-256 against the record or
+"""What ``campaign verify`` checks in one data file: its size and hash against the record or
 the compaction manifest, that it decodes (page checksums verified), its columns, and for each
 job it holds: the rows its record states, all of that job, none repeated, finite values.
 """
@@ -14,7 +14,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from campaign.columns import GRID_COLUMNS, VALUE_COLUMNS, part_name
-from campaign.store.checksums import Digest, digest_bytes, mismatch
+from campaign.store.checksums import Digest, mismatch
 from campaign.store.layout import table_schema
 
 
@@ -41,7 +41,7 @@ def file_problems(path: Path, table: str, digest: Digest | None, jobs: list[Slic
         raw = path.read_bytes()
     except OSError as exc:
         return [f"unreadable ({exc.strerror or type(exc).__name__})"]
-    bad = mismatch(digest_bytes(raw), digest)
+    bad = mismatch(raw, digest)
     try:
         data = pq.read_table(pa.BufferReader(raw), page_checksum_verification=True)
     except Exception as exc:  # any decoding failure means a torn, altered or foreign file

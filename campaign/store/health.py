@@ -3,7 +3,7 @@
 ``campaign status`` and ``campaign launch`` run it (``campaign verify`` reads and hashes every
 file instead): unreadable job records, done jobs whose rows are missing, stored twice, or whose
 file has not the recorded size, and visible rows of jobs that are not done. A flipped byte that
-keeps the size is only found by ``campaign verify`` and by the reads that check SHA-256
+keeps the size is only found by ``campaign verify`` and by the reads that hash the file
 (:func:`campaign.store.reading.read_job_tables`).
 """
 

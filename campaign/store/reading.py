@@ -1,7 +1,7 @@
 """Reading a store's rows whatever its layout, and never a damaged file as a result.
 
 * :func:`read_job_tables`: the rows of chosen jobs, one Arrow table per job, from their own
-  files or from compacted ones (:mod:`campaign.store.compacted`); each file's size and SHA-256 are
+  files or from compacted ones (:mod:`campaign.store.compacted`); each file's size and hash are
   checked against its record or the compaction manifest, and its page checksums on decoding.
 * :func:`read_dataset`: a table as ``pandas.read_parquet`` reads the dataset (filters, columns),
   with page checksums checked.
@@ -23,7 +23,7 @@ import pyarrow.parquet as pq
 
 from campaign.columns import STATIC, TOTAL, job_parts, part_name
 from campaign.errors import StoreError
-from campaign.store.checksums import Digest, digest_bytes, mismatch, size_mismatch
+from campaign.store.checksums import Digest, mismatch, size_mismatch
 from campaign.store.compacted import Location, locate, read_manifest, visible_files
 from campaign.store.layout import read_record, why
 
@@ -99,7 +99,7 @@ def _chunk_bytes(meta: pq.FileMetaData, data: bytes, names: list[str]
 
 def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
                  root: Path, shared: SharedColumns | None = None) -> pa.Table:
-    """A whole Parquet file, after checking its size and SHA-256 against ``digest``
+    """A whole Parquet file, after checking its size and hash against ``digest``
     (``shared``: columns the files read together have in common, see :class:`SharedColumns`).
 
     Raises
@@ -112,7 +112,7 @@ def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
     except OSError as exc:
         raise damaged(root, path, "missing" if isinstance(exc, FileNotFoundError)
                       else f"unreadable ({why(exc)})") from None
-    problem = mismatch(digest_bytes(data), digest)
+    problem = mismatch(data, digest)
     if problem:
         raise damaged(root, path, problem)
     try:

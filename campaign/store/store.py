@@ -347,6 +347,7 @@ class StoreSnapshot(Store):
         super().__init__(root)
         self._records: list[dict[str, Any]] | None = None
         self._done: set[str] | None = None
+        self._healthy = False
 
     def records(self) -> list[dict[str, Any]]:
         """The records of the first call (shallow copies: callers may change them)."""
@@ -362,8 +363,13 @@ class StoreSnapshot(Store):
 
     def assert_healthy(self) -> None:
         """The health check (as :meth:`Store.assert_healthy`), whose look at the store also
-        gives the snapshot's records and done ids when they have not been read yet."""
+        gives the snapshot's records and done ids when they have not been read yet; once
+        passed, it holds for the snapshot (a report's key is taken twice when it recomputes
+        the statistics: one look at 3,600 records took about 2 s)."""
+        if self._healthy:
+            return
         view = assert_healthy(self)
+        self._healthy = True
         if self._records is None:
             self._records = view.records
         if self._done is None:

@@ -6,7 +6,7 @@ A store is *consistent* when what its readers see is exactly the results of its 
   is readable;
 * every job record is readable, named by its job id, of this campaign (config hash, planned);
 * every done job's rows are in exactly one visible place per table (its own file, or a slice of
-  a compacted file), and each file has the size and SHA-256 its record (or the manifest) states,
+  a compacted file), and each file has the size and hash its record (or the manifest) states,
   decodes with its page checksums, has the table's columns and holds for each job the rows its
   record says, all of that job, none repeated, with finite values;
 * no rows are visible without a done record (they would be read as results); failed jobs have

@@ -1,7 +1,7 @@
 """How a job's results enter the store, so that a SIGKILL at any instant leaves it consistent.
 
 Writing a done job: (1) *stage*: each data file is written to ``.tmp`` under a temporary name,
-fsynced, renamed to ``.tmp/<job_id>.<part>.parquet``, and its size and SHA-256 taken; (2)
+fsynced, renamed to ``.tmp/<job_id>.<part>.parquet``, and its size and hash taken; (2)
 *commit*: the job record, with those digests, is written the same way into ``jobs/``; (3)
 *publish*: the staged files are renamed into the datasets. A data file is visible only once its
 job's record says 'done', and a job is done exactly when its record says so *and* its rows are
