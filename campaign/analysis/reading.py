@@ -103,11 +103,19 @@ def _same_grid_cube(
     for c in value_cols:
         out = values[c] = np.empty((len(tables), *shape))  # float64, one copy per column
         for i, tb in enumerate(tables):
-            col = tb.column(c).to_numpy()
+            col = _column_values(tb.column(c))
             out[i] = (col if identity else col[order]).reshape(shape)
     return Cube(meta=pd.DataFrame({"job_id": ids}),
                 theta=t[:, 0] if "theta" in grid else np.array([np.nan]),
                 x=x[0], y=y[0], values=values)
+
+
+def _column_values(col: pa.ChunkedArray) -> np.ndarray:
+    """A column's values as numpy, without a copy where Arrow allows it (one chunk and no
+    nulls: a file's column; nulls become NaN as in ``ChunkedArray.to_numpy``)."""
+    if col.num_chunks == 1:
+        return col.chunk(0).to_numpy(zero_copy_only=False)
+    return col.to_numpy()
 
 
 def value_columns(table: str) -> list[str]:

@@ -120,7 +120,7 @@ def _serial(fn: Callable, items: Iterable) -> Iterator:
     return map(fn, items)
 
 
-WORKER_IDLE_S = 30.0
+WORKER_IDLE_S = 60.0
 """A local worker process with no task left exits after this idle time (s). The report draws
 its figures within it of the statistics, so the same processes draw them: a second start and
 import of the worker code took about 4 s on two cores. A statistics worker gives its

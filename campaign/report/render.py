@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 from collections.abc import Callable, Iterable, Iterator
 
+from matplotlib import rc_context
 from matplotlib.figure import Figure
 
 from campaign.analysis.tables import in_processes
@@ -26,9 +27,16 @@ def png_bytes(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
+STYLE = {"axes.titley": 1.0}
+"""Settings the figures are drawn with. A panel title at a fixed height (just above the panel,
+where matplotlib puts it when no tick labels are on top, as in every report figure) spares
+matplotlib measuring every panel's tick labels to place it: a fifth of the drawing time."""
+
+
 def draw_png(draw: Callable[[], Figure]) -> bytes:
-    """Draw one figure and render it as PNG bytes."""
-    return png_bytes(draw())
+    """Draw one figure (with :data:`STYLE`) and render it as PNG bytes."""
+    with rc_context(STYLE):
+        return png_bytes(draw())
 
 
 def render_all(draws: Iterable[Callable[[], Figure]], jobs: int = 1) -> Iterator[bytes]:
