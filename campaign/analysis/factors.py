@@ -114,9 +114,22 @@ def _point_rows(
     return _factor_rows(cube, label, cube.theta[ti : ti + 1], amp, sign)
 
 
-def scenario_factors(sc: Scenario, rel_tol: float) -> list[FactorRows]:
+Magnitudes = dict[str, tuple[np.ndarray, np.ndarray, float]]
+"""Moment type -> static (T, N) and total (J, T, N) magnitudes in its sense, and its sign
+(:func:`campaign.analysis.cube.magnitudes`)."""
+
+
+def theta_envelope(mags: Magnitudes) -> Magnitudes:
+    """Each node's envelope over all orientations of plane magnitudes (T = 1)."""
+    return {m: (st.max(axis=0)[None], tt.max(axis=1)[:, None], sign)
+            for m, (st, tt, sign) in mags.items()}
+
+
+def scenario_factors(sc: Scenario, rel_tol: float,
+                     planes: tuple[Magnitudes, Magnitudes] | None = None) -> list[FactorRows]:
     """Factor rows of one scenario: envelope types, plane types per theta and over theta, S1..T2
-    (one :class:`FactorRows` each; :func:`rows_frame` makes them a frame)."""
+    (one :class:`FactorRows` each; :func:`rows_frame` makes them a frame). ``planes``: the
+    plane magnitudes and their :func:`theta_envelope`, if the caller has them already."""
     out = []
     for m, (static, total, sign) in magnitudes(sc.static_env, sc.total_env, MOMENTS).items():
         amp = amplification(static, total, rel_tol, with_daf=False)
@@ -124,12 +137,14 @@ def scenario_factors(sc: Scenario, rel_tol: float) -> list[FactorRows]:
     if sc.static_planes is None:
         return out
     tc = sc.total_planes
-    mags = magnitudes(sc.static_planes, tc, PLANE_MOMENTS)
+    if planes is None:
+        mags = magnitudes(sc.static_planes, tc, PLANE_MOMENTS)
+        planes = mags, theta_envelope(mags)
+    mags, over = planes
     for m, (static, total, sign) in mags.items():
         amp = amplification(static, total, rel_tol, with_daf=False)
         out.append(_factor_rows(tc, m, tc.theta, amp, sign))
-        amp = amplification(static.max(axis=0)[None], total.max(axis=1)[:, None], rel_tol,
-                            with_daf=False)
+        amp = amplification(*over[m][:2], rel_tol, with_daf=False)
         out.append(_factor_rows(tc, m, np.array([np.nan]), amp, sign))
     for label, m, ti, ni in critical_points({m: v[0] for m, v in mags.items()}, tc.theta):
         out.append(_point_rows(tc, label, (ti, ni), *mags[m], rel_tol))
@@ -168,19 +183,20 @@ def job_factors(
 
 
 def node_daf_arrays(
-    static: Cube, total: Cube, rel_tol: float, over_theta: bool
+    static: Cube, total: Cube, rel_tol: float, over_theta: bool,
+    mags: Magnitudes | None = None,
 ) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, float]]:
     """Per moment type: static (T, N), total (J, T, N) magnitudes, DAF (J, T, N), and the sign.
 
     ``over_theta`` (plane cubes): each node's envelope over all orientations first (T = 1).
+    ``mags``: those magnitudes (enveloped over theta if asked), if the caller has them already.
     """
-    kinds = MOMENTS if np.isnan(total.theta).all() else PLANE_MOMENTS
-    out = {}
-    for m, (st, tt, sign) in magnitudes(static, total, kinds).items():
-        if over_theta:
-            st, tt = st.max(axis=0)[None], tt.max(axis=1)[:, None]
-        out[m] = (st, tt, amplification(st, tt, rel_tol).daf, sign)
-    return out
+    if mags is None:
+        kinds = MOMENTS if np.isnan(total.theta).all() else PLANE_MOMENTS
+        mags = magnitudes(static, total, kinds)
+        mags = theta_envelope(mags) if over_theta else mags
+    return {m: (st, tt, amplification(st, tt, rel_tol).daf, sign)
+            for m, (st, tt, sign) in mags.items()}
 
 
 def scenario_node_daf(

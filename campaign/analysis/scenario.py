@@ -20,10 +20,23 @@ import pandas as pd
 
 from campaign.analysis.amplification import DAF_REL_TOL
 from campaign.analysis.critical import critical_rows
-from campaign.analysis.cube import Cube, Scenario, concat_frames, scenario_pairs, split_kinds
+from campaign.analysis.cube import (
+    Cube,
+    Scenario,
+    concat_frames,
+    magnitudes,
+    scenario_pairs,
+    split_kinds,
+)
 from campaign.analysis.design import design_columns, design_rows, is_upper, over_seeds
 from campaign.analysis.extremes import extreme_value_table
-from campaign.analysis.factors import FactorRows, node_daf_arrays, rows_frame, scenario_factors
+from campaign.analysis.factors import (
+    FactorRows,
+    node_daf_arrays,
+    rows_frame,
+    scenario_factors,
+    theta_envelope,
+)
 from campaign.analysis.memory import give_back
 from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics, seed_statistics
@@ -169,12 +182,18 @@ class _Reductions:
     def add(self, sc: Scenario) -> None:
         """Reduce one block of crossings."""
         tol = self.params.rel_tol
-        blocks = scenario_factors(sc, tol)
+        planes = None  # the plane magnitudes, formed once for the factors and the node DAF
+        if sc.total_planes is not None:
+            mags = magnitudes(sc.static_planes, sc.total_planes, PLANE_MOMENTS)
+            planes = mags, theta_envelope(mags)
+        blocks = scenario_factors(sc, tol, planes)
         self.factors = [[f] for f in blocks] if not self.factors else [
             have + [f] for have, f in zip(self.factors, blocks, strict=True)]
         arrays = node_daf_arrays(sc.static_env, sc.total_env, tol, False)
-        if sc.total_planes is not None:
-            arrays.update(node_daf_arrays(sc.static_planes, sc.total_planes, tol, True))
+        if planes is not None:
+            arrays.update(node_daf_arrays(sc.static_planes, sc.total_planes, tol, True,
+                                          planes[1]))
+            del planes, mags  # the negated copies go before the envelopes over seeds
             self._envelope_planes(sc.total_planes)
         for m, (_, _, daf, _) in arrays.items():
             self.daf.setdefault(m, []).append(daf[:, 0])
