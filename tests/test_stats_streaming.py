@@ -39,6 +39,7 @@ from campaign.cli import app
 from campaign.columns import FACTOR_VALUES, PLANE_MOMENTS, SCENARIO_KEYS
 from campaign.errors import ReportError, StoreLockedError
 from campaign.report import html as html_module
+from campaign.report import render as render_module
 from campaign.report import run_report
 from campaign.report.figures import theta_curves
 from campaign.report.groups import figure_groups
@@ -271,6 +272,11 @@ def test_the_report_on_two_processes_draws_the_same_figures(small_store, tmp_pat
     chosen = {g.figures[0].name: g.figures[0] for g in groups if g.figures}
     chosen[figures[-1].name] = figures[-1]
     assert len(chosen) >= 4
+    for name, fig in chosen.items():
+        assert draw_png(fig.draw) == (tmp_path / name).read_bytes(), name
+    # Titles at a fixed height (render.STYLE) are where matplotlib's own placement puts them:
+    # the same PNG bytes without the setting.
+    monkeypatch.setattr(render_module, "STYLE", {})
     for name, fig in chosen.items():
         assert draw_png(fig.draw) == (tmp_path / name).read_bytes(), name
 
