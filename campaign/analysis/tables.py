@@ -38,6 +38,7 @@ from campaign.analysis.scenario import (
 from campaign.analysis.sink import Part, TableSink, spool_tables
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT
 from campaign.columns import MATCH_KEYS, PLANE_MOMENTS, SCENARIO_KEYS, scenario_columns
+from campaign.processes import in_processes
 from campaign.store.layout import STATS_DIR
 from campaign.store.reading import read_parquet_checked
 from campaign.store.store import Store, open_store
@@ -118,24 +119,6 @@ def static_critical(st: Store, static: pd.DataFrame) -> pd.DataFrame:
 def _serial(fn: Callable, items: Iterable) -> Iterator:
     """The default mapper: in this process, in order."""
     return map(fn, items)
-
-
-WORKER_IDLE_S = 60.0
-"""A local worker process with no task left exits after this idle time (s). The report draws
-its figures within it of the statistics, so the same processes draw them: a second start and
-import of the worker code took about 4 s on two cores. A statistics worker gives its
-scenario's heap back after each scenario (:func:`campaign.analysis.memory.give_back`)."""
-
-
-def in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
-    """``fn`` on every item in ``jobs`` local processes (joblib); results in the items' order.
-
-    The statistics and the report's figures both run here, so they share one set of worker
-    processes (joblib reuses its loky processes for calls of the same configuration)."""
-    from joblib import Parallel, delayed, parallel_config
-
-    with parallel_config(backend="loky", idle_worker_timeout=WORKER_IDLE_S):
-        yield from Parallel(n_jobs=jobs, return_as="generator")(delayed(fn)(x) for x in items)
 
 
 def process_mapper(jobs: int) -> Mapper | None:

@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable, Iterator
 from matplotlib import rc_context
 from matplotlib.figure import Figure
 
-from campaign.analysis.tables import in_processes
+from campaign.processes import in_processes
 
 DPI = 90
 """Resolution of the PNG figures (dots per inch): the nine-scenario report stays under 5 MB."""
@@ -47,7 +47,7 @@ def render_all(draws: Iterable[Callable[[], Figure]], jobs: int = 1) -> Iterator
     draws : iterable of callables
         Figure recipes (picklable when ``jobs`` > 1).
     jobs : int
-        Worker processes (:func:`~campaign.analysis.tables.in_processes`); 1 draws in
+        Worker processes (:func:`~campaign.processes.in_processes`); 1 draws in
         this process.
     """
     if jobs <= 1:

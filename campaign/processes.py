@@ -1,0 +1,24 @@
+"""Local worker processes shared by the stages that fan work out on this machine: the
+statistics' scenarios (:func:`campaign.analysis.tables.process_mapper`) and the report's figures
+(:func:`campaign.report.render.render_all`)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+
+from joblib import Parallel, delayed, parallel_config
+
+WORKER_IDLE_S = 60.0
+"""A local worker process with no task left exits after this idle time (s). The report draws
+its figures within it of the statistics, so the same processes draw them: a second start and
+import of the worker code took about 4 s on two cores. A statistics worker gives its
+scenario's heap back after each scenario (:func:`campaign.analysis.memory.give_back`)."""
+
+
+def in_processes(jobs: int, fn: Callable, items: Iterable) -> Iterator:
+    """``fn`` on every item in ``jobs`` local processes (joblib); results in the items' order.
+
+    The statistics and the report's figures both run here, so they share one set of worker
+    processes (joblib reuses its loky processes for calls of the same configuration)."""
+    with parallel_config(backend="loky", idle_worker_timeout=WORKER_IDLE_S):
+        yield from Parallel(n_jobs=jobs, return_as="generator")(delayed(fn)(x) for x in items)
