@@ -174,9 +174,11 @@ def test_compiled_coupled_matrices_equal_the_numpy_ones(monkeypatch):
         np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-12 * np.abs(want).max())
 
 
-def test_the_fused_coupled_steps_equal_the_stored_matrices_exactly():
-    # coupled_newmark forms each step's matrices as it takes the step; the stored-matrix path
-    # (coupled_matrices, then newmark_time_varying) does the same arithmetic: bit for bit
+def test_the_coupled_steps_by_blocks_equal_the_stored_matrices():
+    # coupled_newmark forms each step's modal blocks as it takes the step and eliminates the
+    # vehicle's DOFs through the constant vehicle block (a Schur complement of the modes);
+    # the stored-matrix path (coupled_matrices, then newmark_time_varying) solves the whole
+    # K* of each step. The same steps: they agree to round-off, the last matrices exactly.
     from campaign.physics import modal_solver
     from campaign.physics.bridge import modal_damping_ratios
     from campaign.physics.interaction import kinematics
@@ -200,5 +202,25 @@ def test_the_fused_coupled_steps_equal_the_stored_matrices_exactly():
     x, v, k_last, c_last = kernels.coupled_newmark(
         mc, wm.phi, wm.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
         vehicle.K, vehicle.C, 15.0, f, x0, v0, scheme.a0, scheme.a1)
-    assert np.array_equal(x, x_ref) and np.array_equal(v, v_ref)
+    for got, want in ((x, x_ref), (v, v_ref)):
+        np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-11 * np.abs(want).max())
     assert np.array_equal(k_last, kc[-1]) and np.array_equal(c_last, cc[-1])
+
+
+def test_compiled_linear_recurrence_equals_the_scan_and_the_plain_loop():
+    # the approach and the free vibration: x_{n+1} = T x_n + g_n with a stable T (spectral
+    # radius < 1, as the trapezoidal rule gives for a damped system) over 2500 steps
+    from campaign.physics.newmark import linear_scan
+
+    rng = np.random.default_rng(5)
+    q, _ = np.linalg.qr(rng.normal(size=(30, 30)))
+    t = q @ np.diag(rng.uniform(0.5, 0.999, 30)) @ q.T
+    x0, g = rng.normal(size=30), rng.normal(size=(2499, 30))
+    loop = [x0]
+    for gi in g:
+        loop.append(t @ loop[-1] + gi)
+    fast = kernels.linear_recurrence(t, x0, g)
+    assert fast.shape == (2500, 30)
+    scale = np.abs(loop).max()
+    np.testing.assert_allclose(fast, np.array(loop), rtol=0.0, atol=1e-12 * scale)
+    np.testing.assert_allclose(fast, linear_scan(t, x0, g), rtol=0.0, atol=1e-12 * scale)

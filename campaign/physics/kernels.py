@@ -1,4 +1,4 @@
-"""Compiled kernels for the three hot loops of a crossing; the numpy code is the reference.
+"""Compiled kernels for the hot loops of a crossing; the numpy code is the reference.
 
 - :func:`plane_sweep` (any orientations) and :func:`plane_sweep_quarters` (a grid of four
   equal quarters, such as the study's 1 degree): envelopes over time of every plane's m_n and
@@ -7,6 +7,8 @@
 - :func:`coupled_matrices` and :func:`newmark_time_varying`: the step-varying damping and
   stiffness of the truck on the modal bridge, and the Newmark steps through them
   (:func:`coupled_newmark` does both, forming each step's matrices as it needs them);
+- :func:`linear_recurrence`: the states of a constant linear system (approach, free
+  vibration), step after step;
 - :func:`line_values_at`: the mode shapes (and slopes) under every wheel at every step.
 
 Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
@@ -178,7 +180,16 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`newmark_time_varying` through the matrices of :func:`coupled_matrices` (same
     arguments as the two), each step's matrices formed as the step needs them, so the
-    (n_s, n, n) stiffness and damping are never stored: the same x, v exactly.
+    (n_s, n, n) stiffness and damping are never stored: the same x, v to round-off.
+
+    The vehicle's DOFs are eliminated by blocks. With the modes first,
+    K* = [[A, B], [C, D]], where D = K_v + a0 M_v + a1 C_v is the same at every step and
+    B = -sum_w g_w phi_w e_w^T, C = -sum_w e_w h_w^T run over the wheels on the bridge
+    (g_w = kt_w + a1 ct_w, h_w = g_w phi_w + speed ct_w dphi_w). D is inverted once; each
+    step solves the (n_m, n_m) Schur complement
+    A - B D^-1 C = A - sum_{w, w'} g_w phi_w (e_w^T D^-1 e_w') h_w'^T for the modes, then
+    x_v = D^-1 (r_v - C x_m): about half the arithmetic of eliminating the whole
+    (n_m + n_v) K*. ``m`` must be the identity on the modes (as the modal bridge's is).
 
     Returns
     -------
@@ -187,10 +198,25 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     k_last, c_last : ndarray (n, n)
         Stiffness and damping of the last step (those of the free vibration that follows).
     """
+    n_m = omega.shape[0]
+    if not (np.array_equal(m[:n_m, :n_m], np.eye(n_m)) and not m[:n_m, n_m:].any()
+            and not m[n_m:, :n_m].any()):
+        raise ValueError("coupled_newmark needs a mass matrix that is the identity on the modes")
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
     return _compiled().coupled_newmark(*arrays, float(speed), *vectors, float(a0), float(a1))
+
+
+def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """All states of x_{n+1} = T x_n + g_n, step after step: the compiled form of
+    :func:`campaign.physics.newmark.linear_scan` (same arguments and result, to round-off).
+
+    The scan forms them in ceil(log2 n) whole-array products, about m log2(n) times the
+    arithmetic of the plain recurrence; compiled, the recurrence is the cheaper one.
+    """
+    arrays = (np.ascontiguousarray(a, dtype=float) for a in (transition, x0, g))
+    return _compiled().linear_recurrence(*arrays)
 
 
 def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: np.ndarray,

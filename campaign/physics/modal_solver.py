@@ -117,7 +117,14 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
     operator = np.concatenate(
         [lines.values.reshape(lines.values.shape[0], -1), system.output_modes], axis=1)
-    return (operator @ np.concatenate([weights, modal.T])).T
+    # after the last step a load weight touches (the free vibration) only the modes act
+    loaded = np.flatnonzero(np.any(weights != 0.0, axis=0))
+    n_loaded = int(loaded[-1]) + 1 if loaded.size else 0
+    out = np.empty((operator.shape[0], weights.shape[1]))
+    np.matmul(operator, np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
+              out=out[:, :n_loaded])
+    np.matmul(system.output_modes, modal[n_loaded:].T, out=out[:, n_loaded:])
+    return out.T
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,

@@ -115,7 +115,9 @@ def integrate_linear(m, c, k, f, u0, v0, scheme: Newmark):
 
     Newmark with delta = 1/2, beta = 1/4 is the trapezoidal rule on the state s = (u, v), so
     the whole history is the linear recurrence s_{n+1} = T s_n + G (f_n + f_{n+1}), evaluated
-    with :func:`linear_scan` (no loop over steps); other Newmark constants use the step loop.
+    with :func:`linear_scan` (no loop over steps; where the compiled kernels run, the plain
+    recurrence :func:`~campaign.physics.kernels.linear_recurrence`); other Newmark constants
+    use the step loop.
 
     Parameters
     ----------
@@ -148,7 +150,8 @@ def _integrate_trapezoidal(m, c, k, f, u0, v0, dt):
     transition = np.linalg.solve(lhs, np.eye(2 * n) + 0.5 * dt * a_cont)
     gain = np.linalg.solve(lhs, np.vstack([np.zeros((n, n)), 0.5 * dt * m_inv]))
     g = (f[:-1] + f[1:]) @ gain.T
-    s = linear_scan(transition, np.concatenate([u0, v0]), g)
+    recurrence = kernels.linear_recurrence if kernels.enabled() else linear_scan
+    s = recurrence(transition, np.concatenate([u0, v0]), g)
     u, v = s[:, :n], s[:, n:]
     a = (f - v @ c.T - u @ k.T) @ m_inv.T
     return u, v, a
