@@ -277,3 +277,17 @@ def test_contact_loss_policy(fake, policy, status):
     result = run_job(job, Engine(fake_build, fake_static, bouncy))
     assert result.status == status and result.info["contact_loss"] is True
     assert ("contact loss" in result.reason) == (policy == "error")
+
+
+def test_a_job_runs_with_one_thread_in_every_blas_library_of_its_process():
+    # The controller that limits a job's BLAS threads is found once per process; a fresh
+    # search inside its limit (after the engine has loaded numpy's and scipy's libraries)
+    # finds no library left with more than one thread, so --jobs cannot change round-off.
+    from threadpoolctl import ThreadpoolController
+
+    from campaign.run.execute import blas_controller
+
+    assert blas_controller() is blas_controller()
+    with blas_controller().limit(limits=1):
+        libraries = ThreadpoolController().info()
+    assert libraries and all(lib["num_threads"] == 1 for lib in libraries)

@@ -19,6 +19,7 @@ own static envelopes (``JobResult.static_envelopes``), the reference of its DAF.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 import os
 import time
@@ -29,7 +30,7 @@ from datetime import datetime, timezone
 from typing import Any, NamedTuple
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from campaign import engine as _engine
 from campaign.columns import STATIC
@@ -161,6 +162,17 @@ class _Analysis(NamedTuple):
     timings: dict[str, float]
 
 
+@functools.cache
+def blas_controller() -> ThreadpoolController:
+    """This process's BLAS and OpenMP libraries, found once: finding them takes about 9 ms,
+    which ``threadpool_limits`` spent on every job. The libraries the engine calls (numpy's
+    and scipy's) are loaded before the search."""
+    import scipy.linalg  # noqa: F401
+    import scipy.sparse.linalg  # noqa: F401
+
+    return ThreadpoolController()
+
+
 def run_job(job: Job, engine: Engine) -> JobResult:
     """Run one job; any failure is caught and returned as a 'failed' result with its reason."""
     started, t0 = _now(), time.perf_counter()
@@ -168,7 +180,7 @@ def run_job(job: Job, engine: Engine) -> JobResult:
     try:
         # One BLAS thread in every mode, so results are bit-identical whatever --jobs is
         # (multi-threaded reductions may round differently); the matrices are small anyway.
-        with threadpool_limits(limits=1):
+        with blas_controller().limit(limits=1):
             found = _analyse(job, engine)
         fault, reason = _failure(found.envelopes, found.static, found.info, job.solver)
     except Exception as exc:  # a job's failure is data, the campaign goes on
