@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
 from storecheck import KEYS, assert_same_store, group_alive, read_table
 from threadpoolctl import threadpool_limits
 from typer.testing import CliRunner
@@ -171,3 +172,22 @@ def test_killed_launch_resumes_to_the_same_store(tmp_path):
     assert_same_store(killed, reference)
     assert not (killed / ".tmp").exists()
     assert np.isfinite(read_table(killed, "planes")["mn_max"]).all()
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_the_jobs_files_are_encoded_where_the_jobs_run(tmp_path, monkeypatch, jobs):
+    # The writing process stores the bytes the workers encoded (JobResult.encoded): every
+    # done job reaches Store.write_done with its files encoded and no frames to encode.
+    from campaign.store.store import Store
+
+    real_write, seen = Store.write_done, []
+
+    def write_done(self, record, keys=None, frames=None, *, encoded=None):
+        seen.append((keys, frames, None if encoded is None else sorted(encoded)))
+        return real_write(self, record, keys, frames, encoded=encoded)
+
+    monkeypatch.setattr(Store, "write_done", write_done)
+    summary = api.launch(SMOKE, jobs=jobs, seeds=2, store=tmp_path / "s", progress=False)
+    assert summary.done == len(seen) > 0
+    assert all(keys is None and frames is None and parts == ["envelopes", "planes"]
+               for keys, frames, parts in seen)

@@ -198,3 +198,42 @@ def test_a_record_of_an_older_store_is_checked_with_its_sha256(store):
     with pytest.raises(StoreError, match="its SHA-256 is not the recorded one"):
         Store(store.root).read_job_tables("envelopes", ["t1"])
     assert not verify_store(store.root).ok
+
+
+def test_files_encoded_elsewhere_are_stored_as_the_writer_would_encode_them(tmp_path):
+    # A launch's workers encode each job's Parquet files and the writing process stores the
+    # bytes: the same files, digests and row counts as when the writer encodes the frames.
+    from campaign.store.writing import encode_parts
+
+    keys = {"path": "1", "speed": 15.0, "seed": 0, "road_class": "A", "damping_ratio": 0.03}
+    record = {"job_id": "t1", "kind": "total", **keys, "status": "done", "reason": ""}
+    written = {}
+    for name in ("here", "elsewhere"):
+        st = Store(tmp_path / name)
+        st.prepare(_meta(planned=PLANNED))
+        if name == "here":
+            written[name] = st.write_done(record, keys, _frames(2.0))
+        else:
+            parts = encode_parts(record, keys, _frames(2.0), {t: st.schema(t) for t in SCHEMAS})
+            assert list(parts) == ["envelopes", "planes"]
+            written[name] = st.write_done(record, encoded=parts)
+        assert st.done_ids() == {"t1"}
+    assert written["here"] == written["elsewhere"]
+    here, elsewhere = open_store(tmp_path / "here"), open_store(tmp_path / "elsewhere")
+    pd.testing.assert_frame_equal(here.envelopes(), elsewhere.envelopes())
+    pd.testing.assert_frame_equal(here.planes(), elsewhere.planes())
+    assert len(here.planes()) == 8
+
+
+def test_encoded_parts_must_be_the_ones_the_record_names(tmp_path):
+    from campaign.store.writing import encode_parts
+
+    st = Store(tmp_path / "s")
+    st.prepare(_meta(planned=PLANNED))
+    keys = {"path": "1", "speed": 15.0, "seed": 0, "road_class": "A", "damping_ratio": 0.03}
+    record = {"job_id": "t1", "kind": "total", **keys, "status": "done", "reason": ""}
+    parts = encode_parts(record, keys, _frames(2.0), {t: st.schema(t) for t in SCHEMAS})
+    del parts["planes"]
+    with pytest.raises(ValueError, match="encoded parts"):
+        st.write_done(record, encoded=parts)
+    assert st.done_ids() == set()

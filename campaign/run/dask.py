@@ -31,6 +31,7 @@ from typing import Any
 from campaign.errors import BackendError
 from campaign.run.execute import WORKER_LOST, Engine, JobResult, one_line, run_job
 from campaign.run.job import Job
+from campaign.run.local import Finish
 from campaign.version import __version__
 
 CONNECT_TIMEOUT_S = 30.0
@@ -52,14 +53,14 @@ def _distributed() -> Any:
     return distributed
 
 
-def run_job_serialised(job: Job, engine: Engine) -> JobResult:
+def run_job_serialised(job: Job, engine: Engine, finish: Finish | None = None) -> JobResult:
     """:func:`run_job`, one at a time per worker process.
 
     ``run_job`` limits BLAS to one thread for the whole process and caches models in a plain
     dictionary; serialising keeps both exact on a worker that runs several threads.
     """
     with _ONE_JOB_AT_A_TIME:
-        return run_job(job, engine)
+        return run_job(job, engine, finish)
 
 
 def _lost(job: Job, exc: BaseException) -> JobResult:
@@ -80,12 +81,14 @@ class DaskBackend:
 
     client: Any
 
-    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
+    def results(self, jobs: list[Job], engine: Engine,
+                finish: Finish | None = None) -> Iterator[JobResult]:
         """Results of ``jobs`` in completion order; closing the iterator cancels the rest."""
         distributed = _distributed()
         pending: dict[Any, tuple[Any, Job]] = {}
         try:
-            futures = self.client.map(run_job_serialised, jobs, engine=engine, pure=False)
+            futures = self.client.map(run_job_serialised, jobs, engine=engine, finish=finish,
+                                      pure=False)
             pending.update({f.key: (f, job) for f, job in zip(futures, jobs, strict=True)})
             completed = distributed.as_completed(futures, loop=self.client.loop)
             del futures

@@ -99,6 +99,10 @@ class JobResult:
         UTC ISO-8601 timestamps.
     worker : int
         Process id of the worker that ran it.
+    encoded : dict or None
+        Of a done job run by a launch: its data files, Parquet-encoded where it ran (part name
+        -> :class:`campaign.store.writing.EncodedPart`), so the writing process only stores
+        bytes; None: the writer encodes them.
     """
 
     job: Job
@@ -112,6 +116,7 @@ class JobResult:
     worker: int = 0
     fault: str = ""
     flags: tuple[str, ...] = ()
+    encoded: dict[str, Any] | None = None
     static_envelopes: Envelopes | None = None
 
 
@@ -173,8 +178,27 @@ def blas_controller() -> ThreadpoolController:
     return ThreadpoolController()
 
 
-def run_job(job: Job, engine: Engine) -> JobResult:
-    """Run one job; any failure is caught and returned as a 'failed' result with its reason."""
+def run_job(job: Job, engine: Engine,
+            finish: Callable[[JobResult], JobResult] | None = None) -> JobResult:
+    """Run one job; any failure is caught and returned as a 'failed' result with its reason.
+
+    ``finish``, if given, is applied to a done result in this process (a launch encodes the
+    job's files there); if it raises, the job fails with its reason.
+    """
+    result = _run_job(job, engine)
+    if finish is None or result.status != "done":
+        return result
+    try:
+        return finish(result)
+    except Exception as exc:
+        return dataclasses.replace(result, status="failed", envelopes=None,
+                                   static_envelopes=None, flags=(),
+                                   fault=exception_fault(exc),
+                                   reason=one_line(f"{type(exc).__name__}: {exc}"))
+
+
+def _run_job(job: Job, engine: Engine) -> JobResult:
+    """:func:`run_job` without ``finish``."""
     started, t0 = _now(), time.perf_counter()
     found = _Analysis(None, None, {}, {"build_s": 0.0})
     try:

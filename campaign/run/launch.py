@@ -10,6 +10,7 @@ the store cannot be written (unwritable path, full disk), the launch stops with 
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import os
 import shutil
@@ -19,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from campaign.columns import TABLES
 from campaign.config.checks import count_problem
 from campaign.config.loading import backend_choice, load_config, validate_config
 from campaign.config.schema import BackendConfig, CampaignConfig
@@ -28,7 +30,7 @@ from campaign.run.execute import JobResult
 from campaign.run.job import Job
 from campaign.run.local import Backend, LocalBackend, run_jobs
 from campaign.run.plan import Plan, make_plan
-from campaign.run.record import job_record, row_keys, store_meta, value_frames
+from campaign.run.record import encode_files, job_record, row_keys, store_meta, value_frames
 from campaign.store.repair import launch_warnings
 from campaign.store.store import Store
 
@@ -179,7 +181,9 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
 
     def write(result: JobResult) -> None:
         record = job_record(result, plan.config_hash)
-        if result.status == "done":
+        if result.status == "done" and result.encoded is not None:
+            record = st.write_done(record, encoded=result.encoded)
+        elif result.status == "done":
             record = st.write_done(record, row_keys(result.job), value_frames(result))
         else:
             st.write_failed(record)
@@ -199,6 +203,9 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
                 for warning in launch_warnings(st):
                     log.warning("%s", warning)
                 table = st.job_table()  # jobs.parquet, rewritten as jobs finish
+                # the workers encode each job's files for this store; this process stores them
+                encode = functools.partial(encode_files,
+                                           schemas={t: st.schema(t) for t in TABLES})
                 table.write()
                 more = None if until is None else precision.SeedRounds(plan, until, st)
                 batch: list[Job] = list(plan.jobs)
@@ -208,7 +215,7 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
                     todo += new
                     planned += len(batch)
                     log.info("%d jobs to run, %d already done", len(new), len(batch) - len(new))
-                    run_jobs(new, write, progress=progress, backend=runner)
+                    run_jobs(new, write, progress=progress, backend=runner, finish=encode)
                     batch = more.next_jobs() if more is not None else []
             table.write()
             st.tidy()

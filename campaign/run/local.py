@@ -19,12 +19,18 @@ from tqdm.auto import tqdm
 from campaign.run.execute import Engine, JobResult, current_engine, run_job
 from campaign.run.job import Job
 
+Finish = Callable[[JobResult], JobResult]
+"""What a backend applies to a done result where its job ran (:func:`run_job`'s ``finish``)."""
+
 
 class Backend(Protocol):
     """Runs jobs somewhere and yields their results, in completion order, in this process."""
 
-    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
-        """Results of ``jobs``; closing the iterator early stops the jobs not yet run."""
+    def results(self, jobs: list[Job], engine: Engine,
+                finish: Finish | None = None) -> Iterator[JobResult]:
+        """Results of ``jobs`` (each done one passed through ``finish`` where it ran, see
+        :func:`campaign.run.execute.run_job`); closing the iterator early stops the jobs not
+        yet run."""
         ...
 
 
@@ -40,9 +46,10 @@ class LocalBackend:
 
     n_jobs: int = 2
 
-    def results(self, jobs: list[Job], engine: Engine) -> Iterator[JobResult]:
+    def results(self, jobs: list[Job], engine: Engine,
+                finish: Finish | None = None) -> Iterator[JobResult]:
         """Results of ``jobs`` as they complete."""
-        return _results(jobs, engine, self.n_jobs)
+        return _results(jobs, engine, self.n_jobs, finish)
 
 
 def run_jobs(
@@ -53,6 +60,7 @@ def run_jobs(
     engine: Engine | None = None,
     progress: bool = True,
     backend: Backend | None = None,
+    finish: Finish | None = None,
 ) -> None:
     """Run ``jobs`` and hand each result to ``on_result`` (in this process) as it arrives.
 
@@ -72,10 +80,12 @@ def run_jobs(
         Show a progress bar (count, rate, time left) on stderr.
     backend : Backend, optional
         Where to run the jobs; default ``LocalBackend(n_jobs)``.
+    finish : callable, optional
+        Applied to each done result where its job ran (picklable), e.g. encoding its files.
     """
     engine = current_engine() if engine is None else engine
     backend = LocalBackend(n_jobs) if backend is None else backend
-    results = backend.results(jobs, engine)
+    results = backend.results(jobs, engine, finish)
     try:
         with tqdm(total=len(jobs), unit="job", disable=not progress, dynamic_ncols=True,
               mininterval=0.2 if sys.stderr.isatty() else 10.0) as bar:
@@ -94,9 +104,10 @@ def run_jobs(
                 close()
 
 
-def _results(jobs: list[Job], engine: Engine, n_jobs: int) -> Iterator[JobResult]:
+def _results(jobs: list[Job], engine: Engine, n_jobs: int,
+             finish: Finish | None = None) -> Iterator[JobResult]:
     """Results of ``jobs`` as they complete (plain loop when ``n_jobs == 1``)."""
     if n_jobs == 1:
-        return (run_job(job, engine) for job in jobs)
-    tasks: Iterable = (delayed(run_job)(job, engine) for job in jobs)
+        return (run_job(job, engine, finish) for job in jobs)
+    tasks: Iterable = (delayed(run_job)(job, engine, finish) for job in jobs)
     return Parallel(n_jobs=n_jobs, return_as="generator_unordered")(tasks)

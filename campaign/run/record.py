@@ -9,16 +9,28 @@ static, ``own_static``). The value tables of such a job include its own static e
 
 from __future__ import annotations
 
+import dataclasses
 from datetime import datetime, timezone
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
-from campaign.columns import FIXED_SWEEPS, SWEPT, SWEPT_TYPES, TABLES, own_static_part
+from campaign.columns import (
+    FIXED_SWEEPS,
+    OWN_STATIC,
+    SWEPT,
+    SWEPT_TYPES,
+    TABLES,
+    own_static_part,
+)
 from campaign.run.execute import JobResult
 from campaign.run.job import Job
 from campaign.run.plan import Plan
+from campaign.store.writing import encode_parts
 from campaign.version import code_version
+
+if TYPE_CHECKING:
+    import pyarrow as pa
 
 
 def store_meta(plan: Plan, target: int) -> dict[str, Any]:
@@ -84,6 +96,17 @@ def value_frames(result: JobResult) -> dict[str, pd.DataFrame]:
         frames[OWN_STATIC_FRAMES["envelopes"]] = result.static_envelopes.nodes_frame()
         frames[OWN_STATIC_FRAMES["planes"]] = result.static_envelopes.planes_frame()
     return frames
+
+
+def encode_files(result: JobResult, schemas: dict[str, pa.Schema]) -> JobResult:
+    """A done ``result`` with its data files Parquet-encoded (``JobResult.encoded``), for the
+    store of ``schemas`` (table -> :meth:`campaign.store.Store.schema`). A launch runs it where
+    the job ran, so that its one writing process only stages bytes (encoding is most of the
+    writing: about 45 ms of a plate job's 80 ms)."""
+    job = result.job
+    head = {"job_id": job.job_id, "kind": job.kind, OWN_STATIC: job.own_static}
+    parts = encode_parts(head, row_keys(job), value_frames(result), schemas)
+    return dataclasses.replace(result, encoded=parts)
 
 
 def static_id(job: Job) -> str:

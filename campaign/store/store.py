@@ -62,7 +62,7 @@ from campaign.store.layout import (
 )
 from campaign.store.lock import hold_lock, is_locked, lock_holder
 from campaign.store.reading import read_dataset, read_job_tables
-from campaign.store.writing import clean, write_done, write_failed
+from campaign.store.writing import EncodedPart, clean, write_done, write_failed
 
 
 class Store:
@@ -225,12 +225,15 @@ class Store:
     def write_done(
         self,
         record: dict[str, Any],
-        keys: dict[str, Any],
-        frames: dict[str, pd.DataFrame],
+        keys: dict[str, Any] | None = None,
+        frames: dict[str, pd.DataFrame] | None = None,
+        *,
+        encoded: dict[str, EncodedPart] | None = None,
     ) -> dict[str, Any]:
-        """Store a finished job: stage its files, commit its record, publish the files; the
-        record written (:func:`campaign.store.writing.write_done`)."""
-        return write_done(self, record, keys, frames)
+        """Store a finished job: stage its files (from ``keys`` and ``frames``, or already
+        ``encoded``), commit its record, publish the files; the record written
+        (:func:`campaign.store.writing.write_done`)."""
+        return write_done(self, record, keys, frames, encoded=encoded)
 
     def write_failed(self, record: dict[str, Any]) -> None:
         """Store a failed job: remove any data files it left, then write its record."""

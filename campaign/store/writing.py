@@ -1,7 +1,8 @@
 """How a job's results enter the store, so that a SIGKILL at any instant leaves it consistent.
 
 Writing a done job: (1) *stage*: each data file is written to ``.tmp`` under a temporary name,
-fsynced, renamed to ``.tmp/<job_id>.<part>.parquet``, and its size and hash taken; (2)
+fsynced, renamed to ``.tmp/<job_id>.<part>.parquet``, and its size and hash taken (a launch's
+workers encode the files, :func:`encode_parts`; this process writes them); (2)
 *commit*: the job record, with those digests, is written the same way into ``jobs/``; (3)
 *publish*: the staged files are renamed into the datasets. A data file is visible only once its
 job's record says 'done', and a job is done exactly when its record says so *and* its rows are
@@ -13,24 +14,67 @@ duplicates. The caller holds the store's lock.
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from campaign.columns import KINDS, TABLES, job_parts, own_static_part, part_name
-from campaign.store.atomic import atomic_write, atomic_write_bytes, fsync_dir
-from campaign.store.checksums import digest_file
+from campaign.store.atomic import atomic_write_bytes, fsync_dir
+from campaign.store.checksums import digest_bytes
 from campaign.store.compacted import read_manifest, visible_files
 from campaign.store.layout import json_default, to_arrow, write_parquet
 
 if TYPE_CHECKING:
     import pandas as pd
+    import pyarrow as pa
 
     from campaign.store.store import Store
 
 
+class EncodedPart(NamedTuple):
+    """One data file of a done job, Parquet-encoded: its bytes and number of rows."""
+
+    data: bytes
+    rows: int
+
+
+def encode_parts(record: dict[str, Any], keys: dict[str, Any],
+                 frames: dict[str, pd.DataFrame], schemas: dict[str, pa.Schema]
+                 ) -> dict[str, EncodedPart]:
+    """The Parquet files of a done job, encoded in memory (no I/O: any process may do it, e.g.
+    the worker that ran the job).
+
+    Parameters
+    ----------
+    record : dict
+        Needs ``job_id`` and ``kind`` (and ``own_static`` True for a total job that stores its
+        own static envelopes).
+    keys, frames
+        As for :func:`write_done`.
+    schemas : dict
+        Table -> the store's schema of its files (:meth:`campaign.store.Store.schema`).
+
+    Returns
+    -------
+    dict
+        Part name -> :class:`EncodedPart`, in the order of :func:`campaign.columns.job_parts`.
+    """
+    job_id, kind = record["job_id"], record["kind"]
+    parts = {}
+    for table, part_kind in job_parts(record):
+        part = part_name(table, part_kind, kind)
+        arrow = to_arrow(frames[part], {**keys, "job_id": job_id}, schemas[table])
+        buffer = io.BytesIO()
+        write_parquet(arrow, buffer)
+        parts[part] = EncodedPart(buffer.getvalue(), arrow.num_rows)
+    return parts
+
+
 def write_done(
-    store: Store, record: dict[str, Any], keys: dict[str, Any], frames: dict[str, pd.DataFrame]
+    store: Store, record: dict[str, Any], keys: dict[str, Any] | None = None,
+    frames: dict[str, pd.DataFrame] | None = None, *,
+    encoded: dict[str, EncodedPart] | None = None,
 ) -> dict[str, Any]:
     """Stage a finished job's files, commit its record, publish the files.
 
@@ -47,22 +91,28 @@ def write_done(
     frames : dict
         Part name (:func:`campaign.columns.part_name`: the table, or ``static_<table>``
         for a job's own static) -> values frame (x, y[, theta] and the moment columns).
+    encoded : dict, optional
+        The files already encoded (:func:`encode_parts`, with this store's schemas), instead
+        of ``keys`` and ``frames``.
 
     Returns
     -------
     dict
         The record written: ``record`` with ``rows_<part>`` and the ``files`` digests.
     """
-    job_id, kind = record["job_id"], record["kind"]
+    if encoded is None:
+        encoded = encode_parts(record, keys or {}, frames or {},
+                               {t: store.schema(t) for t in TABLES})
+    expected = [part_name(t, k, record["kind"]) for t, k in job_parts(record)]
+    if list(encoded) != expected:
+        raise ValueError(f"job {record['job_id']}: encoded parts {list(encoded)} are not "
+                         f"the parts its record says it has, {expected}")
     rows: dict[str, Any] = {}
     files = {}
-    for table, part_kind in job_parts(record):
-        part = part_name(table, part_kind, kind)
-        arrow = to_arrow(frames[part], {**keys, "job_id": job_id}, store.schema(table))
-        rows[f"rows_{part}"] = arrow.num_rows
-        staged = store.staged_path(part, job_id)
-        atomic_write(staged, lambda fh, t=arrow: write_parquet(t, fh), store.tmp_dir)
-        files[part] = digest_file(staged).as_dict()
+    for part, enc in encoded.items():
+        rows[f"rows_{part}"] = enc.rows
+        atomic_write_bytes(store.staged_path(part, record["job_id"]), enc.data, store.tmp_dir)
+        files[part] = digest_bytes(enc.data).as_dict()
     fsync_dir(store.tmp_dir)
     written = {**record, **rows, "files": files}
     write_record(store, written)  # the commit
