@@ -33,6 +33,7 @@ from campaign.config.checks import axle_hop_hz, dt_limit
 from campaign.physics.params import TruckParams
 from campaign.store import store as store_mod
 from campaign.store import writing as writing_mod
+from campaign.store.atomic import atomic_write
 from campaign.store.verify import verify_store
 
 HERE = Path(__file__).resolve().parent
@@ -296,29 +297,29 @@ def _full_disk_after(monkeypatch, n_ok: int, where: str) -> list[int]:
     """Make the store's writes of ``where`` ('data', 'record' or 'meta') fail with ENOSPC after
     ``n_ok`` successful ones."""
     calls = [0]
-    real_parquet, real_bytes = writing_mod.write_parquet, store_mod.atomic_write_bytes
+    real_bytes = store_mod.atomic_write_bytes
 
     def tick():
         calls[0] += 1
         if calls[0] > n_ok:
             raise OSError(errno.ENOSPC, "No space left on device")
 
-    def parquet(table, fh):
-        fh.write(b"PAR1 partial")  # a partial write: the temporary file must not survive
-        if where == "data":
-            tick()
-        fh.seek(0)
-        fh.truncate()
-        real_parquet(table, fh)
-
     def write_bytes(dest, data, tmp_dir=None):
-        kind = "meta" if dest.name == store_mod.META else "record"
+        kind = ("data" if dest.suffix == ".parquet" else
+                "meta" if dest.name == store_mod.META else "record")
+        if kind == where == "data":
+            def partial(fh):  # a partial write: the temporary file must not survive
+                fh.write(data[:100])
+                tick()
+                fh.write(data[100:])
+
+            atomic_write(dest, partial, tmp_dir)
+            return
         if kind == where:
             tick()
         real_bytes(dest, data, tmp_dir)
 
-    monkeypatch.setattr(writing_mod, "write_parquet", parquet)  # data files
-    monkeypatch.setattr(writing_mod, "atomic_write_bytes", write_bytes)  # job records
+    monkeypatch.setattr(writing_mod, "atomic_write_bytes", write_bytes)  # files and records
     monkeypatch.setattr(store_mod, "atomic_write_bytes", write_bytes)  # campaign.json
     return calls
 

@@ -73,15 +73,18 @@ elif point == "fsync":
             die()
         real_fsync(fd)
     os.fsync = fsync
-elif point == "mid-write":
-    real_write = writing.write_parquet
-    def write(table, fh):
-        if hit():
-            fh.write(b"PAR1" + bytes(4096))
-            fh.flush()
-            die()
-        real_write(table, fh)
-    writing.write_parquet = write
+elif point == "mid-write":  # half of a data file's bytes in its temporary file
+    from campaign.store.atomic import atomic_write
+    real_bytes = writing.atomic_write_bytes
+    def write_bytes(dest, data, tmp_dir=None):
+        if dest.suffix == ".parquet" and hit():
+            def torn(fh):
+                fh.write(data[: len(data) // 2])
+                fh.flush()
+                die()
+            atomic_write(dest, torn, tmp_dir)
+        real_bytes(dest, data, tmp_dir)
+    writing.atomic_write_bytes = write_bytes
 elif point == "spooled":  # the n-th scenario's spooled tables copied: kill the process group
     from pathlib import Path
     import campaign.analysis.sink as sink

@@ -1,7 +1,8 @@
 """Running a campaign's jobs on a Dask cluster (``dask.distributed``).
 
-Workers only compute. Each task is :func:`campaign.run.execute.run_job` on one job; its result
-(the job's envelopes, a few MB at most) travels back to the client, the launching process, which
+Workers only compute. Each task is :func:`campaign.run.execute.run_job` on one job (and the
+launch's ``finish``, which encodes the job's Parquet files in memory); its result (the job's
+envelopes and files, a few MB at most) travels back to the client, the launching process, which
 alone writes the store, in completion order, exactly as with the local backend. So the store needs
 no shared file system, its lock and atomic writes stay on one machine, and the results are identical
 to a local run: a job's result depends only on its parameters and seed, and it runs with one BLAS
