@@ -280,15 +280,20 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
 
 @_jit
 def _inverse(a: np.ndarray) -> np.ndarray:
-    """a^-1 (n, n) column by column with :func:`_solve_in_place`."""
+    """a^-1 (n, n) column by column with :func:`_solve_in_place` (``a`` is kept)."""
     n = a.shape[0]
     inv = np.empty((n, n))
+    work = np.empty((n, n))
     col = np.empty(n)
     for j in range(n):
-        col[:] = 0.0
+        for r in range(n):
+            col[r] = 0.0
+            for c in range(n):
+                work[r, c] = a[r, c]
         col[j] = 1.0
-        _solve_in_place(a.copy(), col)
-        inv[:, j] = col
+        _solve_in_place(work, col)
+        for r in range(n):
+            inv[r, j] = col[r]
     return inv
 
 
@@ -311,12 +316,19 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     n_s, n = f.shape
     n_w, n_m = phi.shape[1], phi.shape[2]
     n_v = n - n_m
-    m_v = m[n_m:, n_m:]
     x = np.empty((n_s, n))
     v = np.empty((n_s, n))
-    x[0], v[0] = x0, v0
-    d_inv = _inverse(k_v + a0 * m_v + a1 * c_v)
-    p_v = a0 * m_v + a1 * c_v - k_v  # the vehicle block of a0 M + a1 C - K
+    for j in range(n):
+        x[0, j], v[0, j] = x0[j], v0[j]
+    m_v = np.empty((n_v, n_v))  # the vehicle's mass, D = K_v + a0 M_v + a1 C_v, and the
+    d_v = np.empty((n_v, n_v))  # vehicle block of a0 M + a1 C - K
+    p_v = np.empty((n_v, n_v))
+    for a in range(n_v):
+        for b in range(n_v):
+            m_v[a, b] = m[n_m + a, n_m + b]
+            d_v[a, b] = k_v[a, b] + a0 * m_v[a, b] + a1 * c_v[a, b]
+            p_v[a, b] = a0 * m_v[a, b] + a1 * c_v[a, b] - k_v[a, b]
+    d_inv = _inverse(d_v)
     d_e = np.zeros((n_v, n_w))  # D^-1 e_w
     h_ww = np.zeros((n_w, n_w))  # e_w^T D^-1 e_w'
     for w in range(n_w):
@@ -395,7 +407,8 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
         for w in range(n_w):
             if not on1[w]:
                 continue
-            t_w[:] = 0.0
+            for j in range(n_m):
+                t_w[j] = 0.0
             for w2 in range(n_w):
                 if on1[w2] and h_ww[w, w2] != 0.0:
                     for j in range(n_m):
@@ -433,19 +446,20 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
 
 
 @_jit
-def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
-    """(n_steps, m): x_0 = x0, x_{n+1} = T x_n + g_n, one step after the other."""
+def linear_recurrence(columns: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """(n_steps, m): x_0 = x0, x_{n+1} = T x_n + g_n, one step after the other; ``columns``
+    is T transposed (row j: column j of T)."""
     n_g, m = g.shape
-    columns = np.ascontiguousarray(transition.T)  # row j: column j of T
     y = np.empty((n_g + 1, m))
-    y[0] = x0
+    for i in range(m):
+        y[0, i] = x0[i]
     for n in range(n_g):
-        prev, nxt = y[n], y[n + 1]
-        nxt[:] = g[n]
+        for i in range(m):
+            y[n + 1, i] = g[n, i]
         for j in range(m):  # column by column: the loop over i vectorises, sums stay in order
-            xj = prev[j]
+            xj = y[n, j]
             for i in range(m):
-                nxt[i] += columns[j, i] * xj
+                y[n + 1, i] += columns[j, i] * xj
     return y
 
 

@@ -215,7 +215,7 @@ def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> 
     The scan forms them in ceil(log2 n) whole-array products, about m log2(n) times the
     arithmetic of the plain recurrence; compiled, the recurrence is the cheaper one.
     """
-    arrays = (np.ascontiguousarray(a, dtype=float) for a in (transition, x0, g))
+    arrays = (np.ascontiguousarray(a, dtype=float) for a in (np.transpose(transition), x0, g))
     return _compiled().linear_recurrence(*arrays)
 
 
