@@ -11,7 +11,8 @@
   vibration), step after step;
 - :func:`line_values_at`: the mode shapes (and slopes) under every wheel at every step.
 
-Each does in numba (:mod:`campaign.physics.compiled`), one node or one step at a time and in
+Each does in numba (:mod:`campaign.physics.compiled` and
+:mod:`campaign.physics.compiled_steps`), one node or one step at a time and in
 float64, what the numpy reference does in whole-array operations
 (:func:`campaign.physics.planes.plane_envelopes`, :func:`campaign.physics.planes.wood_armer`,
 :func:`campaign.physics.newmark.integrate_time_varying`,
@@ -36,12 +37,18 @@ KERNELS_ENV = "CAMPAIGN_KERNELS"
 
 
 @functools.cache
-def _compiled() -> ModuleType | None:
-    """:mod:`campaign.physics.compiled`, or None where numba does not import."""
+def _compiled(module: str = "compiled") -> ModuleType | None:
+    """:mod:`campaign.physics.compiled` (or ``compiled_steps``), or None where numba does not
+    import."""
     try:
-        return importlib.import_module("campaign.physics.compiled")
+        return importlib.import_module(f"campaign.physics.{module}")
     except ImportError:  # pragma: no cover - numba is a dependency on the usual platforms
         return None
+
+
+def _steps() -> ModuleType:
+    """:mod:`campaign.physics.compiled_steps`: the time-stepping loops."""
+    return _compiled("compiled_steps")
 
 
 def enabled() -> bool:
@@ -143,7 +150,7 @@ def newmark_time_varying(m: np.ndarray, c: np.ndarray, k: np.ndarray, f: np.ndar
     + F_n + F_{n+1}, then v_{n+1} = a1 (x_{n+1} - x_n) - v_n. Shapes as there.
     """
     arrays = (np.ascontiguousarray(a, dtype=float) for a in (m, c, k, f, x0, v0))
-    return _compiled().newmark_time_varying(*arrays, float(a0), float(a1))
+    return _steps().newmark_time_varying(*arrays, float(a0), float(a1))
 
 
 def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
@@ -170,7 +177,7 @@ def coupled_matrices(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.n
     """
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
-    return _compiled().coupled_matrices(*arrays, float(speed))
+    return _steps().coupled_matrices(*arrays, float(speed))
 
 
 def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
@@ -205,7 +212,7 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
-    return _compiled().coupled_newmark(*arrays, float(speed), *vectors, float(a0), float(a1))
+    return _steps().coupled_newmark(*arrays, float(speed), *vectors, float(a0), float(a1))
 
 
 def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -216,7 +223,7 @@ def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> 
     arithmetic of the plain recurrence; compiled, the recurrence is the cheaper one.
     """
     arrays = (np.ascontiguousarray(a, dtype=float) for a in (np.transpose(transition), x0, g))
-    return _compiled().linear_recurrence(*arrays)
+    return _steps().linear_recurrence(*arrays)
 
 
 def line_values_at(values: np.ndarray, edges: np.ndarray, x: np.ndarray, line: np.ndarray,
