@@ -15,11 +15,9 @@ from typing import Annotated, NoReturn
 
 import typer
 
-from campaign import api
 from campaign.config.checks import count_problem
 from campaign.errors import CampaignError
-from campaign.report.small import SMALL_SHARE
-from campaign.report.tables import CODE_FACTOR
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES
 from campaign.version import __version__
 
 app = typer.Typer(
@@ -116,8 +114,10 @@ def launch(
     store that could not be written (the launch stops; rerun it to resume), 130 interrupted
     (Ctrl-C; rerun to resume).
     """
+    from campaign.run.launch import launch as run_launch
+
     try:
-        summary = api.launch(
+        summary = run_launch(
             config, jobs=jobs, seeds=seeds, store=store, new_store=new_store,
             progress=not quiet, backend=backend, scheduler=scheduler, until_ci=until_ci,
             max_seeds=max_seeds, until_moments=until_moments,
@@ -131,8 +131,9 @@ def launch(
     typer.echo(str(summary))
     if until_ci is not None:
         from campaign.run.precision import format_until
+        from campaign.store.store import open_store
 
-        typer.echo(format_until(api.open_store(summary.store).meta()["until_ci"]))
+        typer.echo(format_until(open_store(summary.store).meta()["until_ci"]))
     for job_id, reason in summary.failures:
         typer.echo(f"failed {job_id}: {reason}", err=True)
     raise typer.Exit(0 if summary.ok else 1)
@@ -152,9 +153,10 @@ def status(
     file and the commands that fix it, exit status 2 (`campaign verify` looks deeper).
     """
     from campaign.analysis.precision import DEFAULT_MOMENTS, precision_table, with_precision
+    from campaign.store.store import open_store
 
     try:
-        st = api.open_store(store)
+        st = open_store(store)
         st.assert_healthy()
         meta = st.meta()
         until = meta.get("until_ci")
@@ -347,12 +349,15 @@ def report(
     Writes report.html (self-contained: findings, figures by question, methods, reproducibility,
     full tables), summary.csv, findings.csv and the PNGs; prints the findings.
     """
-    from campaign.report import run_report
-    from campaign.run.stats import stats_on
-
     problem = count_problem("--jobs", jobs)
     if problem:
         _fail(CampaignError(problem))
+    from campaign.processes import start_processes, stop_processes
+
+    start_processes(jobs, WORKER_MODULES)  # the workers import while this process does
+    from campaign.report import run_report
+    from campaign.run.stats import stats_on
+
     try:
         if backend is not None or scheduler is not None:
             stats_on(store, backend, scheduler, jobs, design_quantile=design_quantile)
@@ -360,6 +365,8 @@ def report(
                           design_quantile=design_quantile, small_share=small_share, jobs=jobs)
     except CampaignError as exc:
         _fail(exc)
+    finally:
+        stop_processes()
     typer.echo(text)
 
 

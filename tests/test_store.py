@@ -10,6 +10,7 @@ import pytest
 
 from campaign.errors import StoreError
 from campaign.store.atomic import atomic_write
+from campaign.store.compacted import visible_files
 from campaign.store.layout import META, SCHEMAS
 from campaign.store.store import Store, open_store
 
@@ -237,3 +238,16 @@ def test_encoded_parts_must_be_the_ones_the_record_names(tmp_path):
     with pytest.raises(ValueError, match="encoded parts"):
         st.write_done(record, encoded=parts)
     assert st.done_ids() == set()
+
+
+def test_visible_files_are_in_path_order(tmp_path):
+    # The listing is sorted by the paths' text (a tenth of the time of sorting the paths at
+    # 3,600 files): the same order as sorting the paths, partitions and names alike.
+    names = ["f3a9", "0b12", "a", "a-b", "a.b", "ab", "Z"]
+    files = []
+    for kind in ("total", "static"):
+        (tmp_path / "envelopes" / f"kind={kind}").mkdir(parents=True)
+        for n in names:
+            files.append(tmp_path / "envelopes" / f"kind={kind}" / f"{n}.parquet")
+            files[-1].write_bytes(b"")
+    assert visible_files(tmp_path, "envelopes") == sorted(files)

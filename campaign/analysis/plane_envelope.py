@@ -19,23 +19,31 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.compute as pc
 
 from campaign.analysis.cube import concat_frames
 from campaign.columns import PLANE_MOMENTS, scenario_columns
 from campaign.store.reading import row_groups_checked
 
 
-def _plane_rows(frame: pd.DataFrame) -> pd.Series:
+def _plane_rows(group: pa.Table) -> pa.ChunkedArray:
     """Rows of a plane moment type at one orientation."""
-    return frame["theta"].notna() & frame["moment"].isin(list(PLANE_MOMENTS))
+    planes = pa.array(list(PLANE_MOMENTS), type=group.schema.field("moment").type)
+    return pc.and_(pc.is_valid(group["theta"]), pc.is_in(group["moment"], value_set=planes))
 
 
-def _envelope(plane: pd.DataFrame) -> pd.DataFrame:
-    """Per scenario, plane moment type and theta: static_max (first), total_max max and min."""
-    keys = [*scenario_columns(plane), "moment", "theta"]
-    agg = plane.groupby(keys, dropna=False, observed=True, sort=False).agg(
-        static_max=("static_max", "first"), hi=("total_max", "max"), lo=("total_max", "min"))
-    return agg.reset_index()
+def _envelope(plane: pa.Table) -> pd.DataFrame:
+    """Per scenario, plane moment type and theta (in the order the rows first give them):
+    static_max (the first non-null), total_max max and min. Arrow's group-by on the row
+    group's columns: the pandas group-by of the same rows took two thirds of reading the
+    table back (1.1 s of 1.75 s at 3,600 crossings)."""
+    keys = [*scenario_columns(plane.column_names), "moment", "theta"]
+    agg = plane.group_by(keys, use_threads=False).aggregate(
+        [("static_max", "first"), ("total_max", "max"), ("total_max", "min")])
+    names = {"static_max_first": "static_max", "total_max_max": "hi", "total_max_min": "lo"}
+    return agg.rename_columns([names.get(c, c) for c in agg.column_names]).to_pandas()[
+        [*keys, "static_max", "hi", "lo"]]
 
 
 def enveloped_factors(path: Path, root: Path) -> pd.DataFrame:
@@ -56,8 +64,8 @@ def enveloped_factors(path: Path, root: Path) -> pd.DataFrame:
     kept, parts = [], []
     for group in row_groups_checked(path, root):
         plane = _plane_rows(group)
-        kept.append(group[~plane])
-        parts.append(_envelope(group[plane]))
+        kept.append(group.filter(pc.invert(plane)).to_pandas())
+        parts.append(_envelope(group.filter(plane)))
     if not kept:
         return pd.DataFrame()
     env = concat_frames(parts)

@@ -10,11 +10,16 @@ physical blocks), :mod:`~campaign.config.sweeps` (dotted grid and random keys),
 :mod:`campaign.run.plan` expands it once into a plan.
 """
 
-from campaign.config.canonical import canonical_config, canonical_json, config_hash, normalise
-from campaign.config.loading import load_config, parse_config, validate_config
-from campaign.config.schema import CampaignConfig
-from campaign.errors import ConfigError
+from importlib import import_module
 
+_HOMES = {
+    "canonical": ("canonical_config", "canonical_json", "config_hash", "normalise"),
+    "loading": ("load_config", "parse_config", "validate_config"),
+    "schema": ("CampaignConfig",),
+}
+"""Module of each name the package offers (imported on first use: the command line checks a
+count without importing the models)."""
+_HOME = {name: module for module, names in _HOMES.items() for name in names}
 __all__ = [
     "CampaignConfig",
     "ConfigError",
@@ -26,3 +31,14 @@ __all__ = [
     "parse_config",
     "validate_config",
 ]
+
+
+def __getattr__(name: str):  # noqa: ANN202 - any of the names above
+    """One of the package's names, from its module."""
+    if name == "ConfigError":
+        from campaign.errors import ConfigError
+
+        return ConfigError
+    if name in _HOME:
+        return getattr(import_module(f"campaign.config.{_HOME[name]}"), name)
+    raise AttributeError(f"module 'campaign.config' has no attribute {name!r}")

@@ -14,9 +14,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from campaign.physics.library import library_entry
-from campaign.physics.truck_modes import natural_frequencies
-
 STEPS_PER_HOP_PERIOD = 5
 """Fewest time steps per period of the truck's fastest axle hop (see :func:`dt_limit`)."""
 MESH_TOLERANCE = 0.01
@@ -57,6 +54,11 @@ def vehicle_facts(kind: str, params: Any) -> VehicleFacts:
     ValueError
         The library's builder refuses the parameters (its message).
     """
+    # the vehicle library is imported here: :func:`count_problem` (the command line's) needs
+    # none of it
+    from campaign.physics.library import library_entry
+    from campaign.physics.truck_modes import natural_frequencies
+
     vehicle = library_entry(kind).build(params)
     truck_like = all(hasattr(params, f"axle_mass_{a}") for a in _AXLES)
     if truck_like and hasattr(params, "half_track"):

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from campaign.columns import key_unit
-from campaign.report.small import SMALL_SHARE
+from campaign.report.options import SMALL_SHARE
 from campaign.report.tables import LABELS, scenario_columns, varying_columns, verdict
 
 GOVERNING = (

@@ -19,15 +19,17 @@ import pandas as pd
 
 from campaign.analysis.tables import StatsTables, load_stats, process_mapper
 from campaign.errors import ReportError
+from campaign.processes import start_processes
 from campaign.report import page, parameters, sections
 from campaign.report.extremes import EXTREMES_CSV, extremes_table
 from campaign.report.findings import findings_sentences, findings_table, format_findings
 from campaign.report.groups import FigureContext, figure_groups
 from campaign.report.methods import axle_positions
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES
 from campaign.report.render import render_all
 from campaign.report.sections import RANK_CSV
-from campaign.report.small import SMALL_SHARE, increments, static_shares
-from campaign.report.tables import CODE_FACTOR, fault_line, scenario_columns, summary_table
+from campaign.report.small import increments, static_shares
+from campaign.report.tables import fault_line, scenario_columns, summary_table
 from campaign.store.atomic import atomic_write_bytes
 from campaign.store.store import Store, StoreSnapshot, open_store
 from campaign.version import code_version
@@ -173,6 +175,7 @@ def run_report(
         One-line messages: no store, no finished crossing with its static job, bad option.
     """
     _check(code_factor, design_quantile, small_share)
+    start_processes(jobs, WORKER_MODULES)  # while this process checks the store
     st = _open(store_path)
     stats = load_stats(st, process_mapper(jobs), plane_envelope=True,
                        design_quantile=design_quantile)

@@ -16,15 +16,8 @@ import pandas as pd
 
 from campaign.columns import MOMENTS, PLANE_MOMENTS
 from campaign.columns import scenario_columns as scenario_keys
+from campaign.report.options import SMALL_SHARE
 
-SMALL_SHARE = 0.10
-"""A moment is small when its static magnitude is below this share of its family's governing
-moment. Why 10 %: the nodal moment recovery of the 0.5 m mesh leaves a one-element hogging
-m_x of about -1.84 kN m/m at the supports, 2-3 % of the governing sagging m_x; 10 % keeps
-every such artefact out with a margin of three. Below it, a dynamic increment of a few per cent
-of the governing moment (the deck's overall vibration, which does not scale with the small
-moment) already moves the ratio by tens of per cent, so the ratio measures that vibration over
-a small denominator rather than an amplification of the moment."""
 FAMILIES = {"mx_sag": "m_x", "mx_hog": "m_x", "my_sag": "m_y", "my_hog": "m_y",
             "mxy_pos": "m_xy", "mxy_neg": "m_xy", "mn_sag": "m_n", "mn_hog": "m_n",
             "mnt_pos": "m_nt", "mnt_neg": "m_nt"}

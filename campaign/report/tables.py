@@ -9,10 +9,9 @@ import pandas as pd
 from campaign.analysis.tables import StatsTables
 from campaign.columns import MOMENTS, PLANE_MOMENTS
 from campaign.columns import scenario_columns as scenario_keys
-from campaign.report.small import SMALL_SHARE, increments, static_shares
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE
+from campaign.report.small import increments, static_shares
 
-CODE_FACTOR = 1.26
-"""Default code dynamic factor the FDAF is compared with (the study's deck)."""
 SUMMARY_MOMENTS = (*MOMENTS, *PLANE_MOMENTS)
 LABELS = {
     "mx_sag": "m_x sagging", "mx_hog": "m_x hogging", "my_sag": "m_y sagging",

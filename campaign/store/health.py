@@ -75,7 +75,7 @@ def _damage(store: Store) -> HealthView:
     found = {t: locate(store.root, t, {}, manifest, listed[t]) for t in TABLES}
     out = []
     records, readable = {}, []
-    paths = sorted(store.jobs_dir.glob("*.json")) if store.jobs_dir.is_dir() else []
+    paths = sorted(store.jobs_dir.glob("*.json"), key=str) if store.jobs_dir.is_dir() else []
     for p, rec in zip(paths, share_params(map(read_record, paths)), strict=True):
         if rec is None:
             out.append(f"jobs/{p.name}: unreadable job record")
@@ -100,8 +100,8 @@ def _job_damage(store: Store, table: str, kind: str, rec: dict, places: list) ->
     (its own kind, or 'static' for its own static)."""
     job_id, part = rec["job_id"], part_name(table, kind, rec["kind"])
     mine = [loc for loc in places if loc.kind == kind]
-    own = store.data_path(table, kind, job_id)
     if not mine:
+        own = store.data_path(table, kind, job_id)
         if store.staged_path(part, job_id).is_file() or own.is_file():
             return []  # committed, published since the listing or by the next launch
         return [f"{own.relative_to(store.root).as_posix()}: missing (the {table} rows of done "

@@ -271,9 +271,9 @@ def read_parquet_checked(path: Path, root: Path, columns: list[str] | None = Non
 
 
 def row_groups_checked(path: Path, root: Path, columns: list[str] | None = None
-                       ) -> Iterator[pd.DataFrame]:
-    """One Parquet file of the store, a row group at a time (page checksums checked), so a
-    large table is read in bounded memory.
+                       ) -> Iterator[pa.Table]:
+    """One Parquet file of the store, a row group at a time as Arrow tables (page checksums
+    checked), so a large table is read in bounded memory.
 
     Raises
     ------
@@ -283,7 +283,7 @@ def row_groups_checked(path: Path, root: Path, columns: list[str] | None = None
     try:
         pf = pq.ParquetFile(path, page_checksum_verification=True)
         for i in range(pf.num_row_groups):
-            yield pf.read_row_group(i, columns=columns).to_pandas()
+            yield pf.read_row_group(i, columns=columns)
     except FileNotFoundError:
         raise damaged(root, path, "missing") from None
     except (pa.ArrowException, OSError, ValueError) as exc:

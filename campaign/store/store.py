@@ -255,7 +255,7 @@ class Store:
         """All readable job-table records (see ``campaign verify`` for unreadable ones)."""
         if not self.jobs_dir.is_dir():
             return []
-        recs = (read_record(p) for p in sorted(self.jobs_dir.glob("*.json")))
+        recs = (read_record(p) for p in sorted(self.jobs_dir.glob("*.json"), key=str))
         return list(share_params(r for r in recs if r is not None))
 
     def done_records(self) -> dict[str, dict[str, Any]]:

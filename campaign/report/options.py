@@ -1,0 +1,19 @@
+"""The report's settings that the command line needs before the report's code is imported
+(its options' defaults, and what the report's worker processes import as they start): this
+module imports nothing, so ``campaign report`` starts its workers at once."""
+
+CODE_FACTOR = 1.26
+"""Default code dynamic factor the FDAF is compared with (the study's deck)."""
+SMALL_SHARE = 0.10
+"""A moment is small when its static magnitude is below this share of its family's governing
+moment. Why 10 %: the nodal moment recovery of the 0.5 m mesh leaves a one-element hogging
+m_x of about -1.84 kN m/m at the supports, 2-3 % of the governing sagging m_x; 10 % keeps
+every such artefact out with a margin of three. Below it, a dynamic increment of a few per cent
+of the governing moment (the deck's overall vibration, which does not scale with the small
+moment) already moves the ratio by tens of per cent, so the ratio measures that vibration over
+a small denominator rather than an amplification of the moment."""
+WORKER_MODULES = ("campaign.analysis.scenario", "campaign.report.extremes",
+                  "campaign.report.figures", "campaign.report.render",
+                  "matplotlib.backends.backend_agg")
+"""What the report's worker processes import as they start: the statistics of a scenario, and
+the figure recipes with the canvas that renders them."""
