@@ -17,7 +17,7 @@ import typer
 
 from campaign.config.checks import count_problem
 from campaign.errors import CampaignError
-from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES, check_options
 from campaign.version import __version__
 
 app = typer.Typer(
@@ -354,7 +354,12 @@ def report(
         _fail(CampaignError(problem))
     from campaign.processes import start_processes, stop_processes
 
-    start_processes(jobs, WORKER_MODULES)  # the workers import while this process does
+    try:
+        check_options(code_factor, design_quantile, small_share)
+    except CampaignError as exc:
+        _fail(exc)
+    if store.is_dir() and backend in (None, "local") and scheduler is None:
+        start_processes(jobs, WORKER_MODULES)  # the workers import while this process does
     from campaign.report import run_report
     from campaign.run.stats import stats_on
 

@@ -25,7 +25,7 @@ from campaign.report.extremes import EXTREMES_CSV, extremes_table
 from campaign.report.findings import findings_sentences, findings_table, format_findings
 from campaign.report.groups import FigureContext, figure_groups
 from campaign.report.methods import axle_positions
-from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES, check_options
 from campaign.report.render import render_all
 from campaign.report.sections import RANK_CSV
 from campaign.report.small import increments, static_shares
@@ -57,16 +57,6 @@ def report_command(store_path: str | os.PathLike[str], out_dir: object, code_fac
     if small_share != SMALL_SHARE:
         words += ["--small-share", f"{small_share:g}"]
     return shlex.join(words)
-
-
-def _check(code_factor: float, design_quantile: float | None, small_share: float) -> None:
-    """One-line errors for options out of range."""
-    if not code_factor > 0:
-        raise ReportError(f"code factor: must be > 0 (got {code_factor})")
-    if design_quantile is not None and not 0.0 < design_quantile <= 1.0:
-        raise ReportError(f"design quantile: must be in (0, 1] (got {design_quantile})")
-    if not 0.0 < small_share < 1.0:
-        raise ReportError(f"small share: must be in (0, 1) (got {small_share})")
 
 
 def _context(st: Store, stats: StatsTables, opts: dict) -> FigureContext:
@@ -174,7 +164,7 @@ def run_report(
     ReportError, StoreError
         One-line messages: no store, no finished crossing with its static job, bad option.
     """
-    _check(code_factor, design_quantile, small_share)
+    check_options(code_factor, design_quantile, small_share)
     start_processes(jobs, WORKER_MODULES)  # while this process checks the store
     st = _open(store_path)
     stats = load_stats(st, process_mapper(jobs), plane_envelope=True,

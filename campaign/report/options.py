@@ -1,6 +1,9 @@
 """The report's settings that the command line needs before the report's code is imported
 (its options' defaults, and what the report's worker processes import as they start): this
-module imports nothing, so ``campaign report`` starts its workers at once."""
+module imports nothing else, so ``campaign report`` checks its options and starts its workers
+at once."""
+
+from campaign.errors import ReportError
 
 CODE_FACTOR = 1.26
 """Default code dynamic factor the FDAF is compared with (the study's deck)."""
@@ -17,3 +20,13 @@ WORKER_MODULES = ("campaign.analysis.scenario", "campaign.report.extremes",
                   "matplotlib.backends.backend_agg")
 """What the report's worker processes import as they start: the statistics of a scenario, and
 the figure recipes with the canvas that renders them."""
+
+
+def check_options(code_factor: float, design_quantile: float | None, small_share: float) -> None:
+    """One-line :class:`~campaign.errors.ReportError` for an option out of range."""
+    if not code_factor > 0:
+        raise ReportError(f"code factor: must be > 0 (got {code_factor})")
+    if design_quantile is not None and not 0.0 < design_quantile <= 1.0:
+        raise ReportError(f"design quantile: must be in (0, 1] (got {design_quantile})")
+    if not 0.0 < small_share < 1.0:
+        raise ReportError(f"small share: must be in (0, 1) (got {small_share})")
