@@ -44,3 +44,14 @@ def test_the_command_line_imports_no_analysis_code():
                          timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip() == "[]"
+
+
+def test_the_report_process_imports_no_scipy():
+    # The report's own process reads the fitted tables; only the workers fit and draw
+    # (scipy.stats is about 1 s of imports on this machine's cores).
+    code = ("import sys, campaign.report.html, campaign.analysis.tables; "
+            "print([m for m in ('scipy',) if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip() == "[]"

@@ -24,9 +24,10 @@ interval in the summary (:func:`campaign.analysis.statistics.boot_counts`, seede
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
-from scipy import special, stats
 
 from campaign.analysis.statistics import BOOT_SEED, LEVEL, N_BOOT, boot_counts
 from campaign.columns import MOMENTS, PLANE_MOMENTS
@@ -80,6 +81,8 @@ def gev_params(l1: np.ndarray, l2: np.ndarray, t3: np.ndarray) -> dict[str, np.n
     c = 7.8590 * z + 2.9554 * z * z
     small = np.abs(c) < 1e-9  # the Gumbel limit
     cc = np.where(small, 1.0, c)
+    from scipy import special  # here: a process that only reads these tables needs no scipy
+
     g = special.gamma(1.0 + cc)
     with np.errstate(invalid="ignore", over="ignore"):
         scale = np.where(small, l2 / np.log(2.0), l2 * cc / (-np.expm1(-cc * np.log(2.0)) * g))
@@ -94,8 +97,12 @@ def _fit(method: str, lmom: tuple[np.ndarray, np.ndarray, np.ndarray]) -> dict[s
     return gumbel_params(l1, l2) if method == "gumbel" else gev_params(l1, l2, t3)
 
 
-def _dist(method: str, p: dict) -> tuple[stats.rv_continuous, tuple, dict]:
-    """The scipy distribution of ``method``, its shape arguments and location/scale."""
+def _dist(method: str, p: dict) -> tuple[Any, tuple, dict]:
+    """The scipy distribution of ``method`` (an ``rv_continuous``), its shape arguments and
+    location/scale. scipy.stats is imported here, when a fit is drawn or made: the report's
+    own process reads the fitted tables without it (about 1 s of imports on this machine)."""
+    from scipy import stats
+
     where = {"loc": p["loc"], "scale": p["scale"]}
     if method == "gumbel":
         return stats.gumbel_r, (), where

@@ -14,7 +14,6 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from scipy import stats as sps
 
 from campaign.columns import is_swept_column, key_label
 from campaign.report.figures import panel_grid, series_colours
@@ -133,7 +132,9 @@ def rank_correlations(drawn: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
                 ok = np.isfinite(x) & np.isfinite(y)
                 rho = p = np.nan
                 if ok.sum() >= MIN_PAIRS and np.ptp(x[ok]) > 0 and np.ptp(y[ok]) > 0:
-                    res = sps.spearmanr(x[ok], y[ok])
+                    from scipy.stats import spearmanr  # only a store with random draws
+
+                    res = spearmanr(x[ok], y[ok])
                     rho, p = float(res.statistic), float(res.pvalue)
                 rows.append(dict(zip(CORRELATION_COLUMNS, (q, m, k, int(ok.sum()), rho, p),
                                      strict=True)))
