@@ -17,7 +17,7 @@ import typer
 
 from campaign.config.checks import count_problem
 from campaign.errors import CampaignError
-from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES, check_options
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, check_options
 from campaign.version import __version__
 
 app = typer.Typer(
@@ -352,14 +352,11 @@ def report(
     problem = count_problem("--jobs", jobs)
     if problem:
         _fail(CampaignError(problem))
-    from campaign.processes import start_processes, stop_processes
-
     try:
         check_options(code_factor, design_quantile, small_share)
     except CampaignError as exc:
         _fail(exc)
-    if store.is_dir() and backend in (None, "local") and scheduler is None:
-        start_processes(jobs, WORKER_MODULES)  # the workers import while this process does
+    from campaign.processes import stop_processes
     from campaign.report import run_report
     from campaign.run.stats import stats_on
 

@@ -1,6 +1,7 @@
-"""The local worker processes of the statistics and the figures (campaign/processes.py): started
-ahead of the work, reused by the work, stopped when a command is done with them. Each test runs
-in a fresh interpreter, so no worker of another test is about."""
+"""The local worker processes of the statistics and the figures (campaign/processes.py): reused
+from call to call, stopped when a command is done with them; and what the command line and the
+report's own process import. Each test runs in a fresh interpreter, so no worker of another
+test is about."""
 
 from __future__ import annotations
 
@@ -11,23 +12,23 @@ import textwrap
 SCRIPT = textwrap.dedent("""
     import os
     import psutil
-    from campaign.processes import in_processes, start_processes, stop_processes, wait_started
+    from campaign.processes import in_processes, stop_processes
 
-    start_processes(2, ["json", "campaign.columns"])
-    wait_started()  # the background start is over: its workers are up
-    started = {p.pid for p in psutil.Process().children(recursive=True)}
-    used = set(in_processes(2, lambda _: os.getpid(), range(8)))
-    assert used and used <= started, (used, started)  # no second start
+    first = set(in_processes(2, lambda _: os.getpid(), range(8)))
+    again = set(in_processes(2, lambda _: os.getpid(), range(8)))
+    assert first and again <= first, (first, again)  # the second call reuses the workers
+    assert first <= {p.pid for p in psutil.Process().children(recursive=True)}
     stop_processes()
-    assert not any(psutil.pid_exists(p) for p in used), used  # killed, and reaped
-    again = list(in_processes(2, lambda x: x * x, range(5)))
-    assert again == [0, 1, 4, 9, 16], again  # the next call starts new workers
+    assert not any(psutil.pid_exists(p) for p in first), first  # killed, and reaped
+    squares = list(in_processes(2, lambda x: x * x, range(5)))
+    assert squares == [0, 1, 4, 9, 16], squares  # the next call starts new workers
     stop_processes()
+    stop_processes()  # no workers: nothing to do
     print("ok")
 """)
 
 
-def test_started_workers_are_reused_and_stopped():
+def test_workers_are_reused_and_stopped():
     out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
@@ -35,8 +36,8 @@ def test_started_workers_are_reused_and_stopped():
 
 
 def test_the_command_line_imports_no_analysis_code():
-    # `campaign report` starts its workers before it imports the report's code (about 2.5 s
-    # of imports on this machine's cores), so importing the command line must not pull them in.
+    # The command line imports a stage when a command needs it: `campaign --help` and a bad
+    # option answer without the 2.5-3 s of imports of the analysis and the report.
     code = ("import sys, campaign.cli; heavy = [m for m in ('pandas', 'scipy', 'matplotlib', "
             "'pyarrow', 'numba', 'campaign.report.html', 'campaign.run.launch') "
             "if m in sys.modules]; print(heavy)")

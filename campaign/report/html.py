@@ -19,13 +19,12 @@ import pandas as pd
 
 from campaign.analysis.tables import StatsTables, load_stats, process_mapper
 from campaign.errors import ReportError
-from campaign.processes import start_processes
 from campaign.report import page, parameters, sections
 from campaign.report.extremes import EXTREMES_CSV, extremes_table
 from campaign.report.findings import findings_sentences, findings_table, format_findings
 from campaign.report.groups import FigureContext, figure_groups
 from campaign.report.methods import axle_positions
-from campaign.report.options import CODE_FACTOR, SMALL_SHARE, WORKER_MODULES, check_options
+from campaign.report.options import CODE_FACTOR, SMALL_SHARE, check_options
 from campaign.report.render import render_all
 from campaign.report.sections import RANK_CSV
 from campaign.report.small import increments, static_shares
@@ -165,7 +164,6 @@ def run_report(
         One-line messages: no store, no finished crossing with its static job, bad option.
     """
     check_options(code_factor, design_quantile, small_share)
-    start_processes(jobs, WORKER_MODULES)  # while this process checks the store
     st = _open(store_path)
     stats = load_stats(st, process_mapper(jobs), plane_envelope=True,
                        design_quantile=design_quantile)

@@ -1,7 +1,6 @@
-"""The report's settings that the command line needs before the report's code is imported
-(its options' defaults, and what the report's worker processes import as they start): this
-module imports nothing else, so ``campaign report`` checks its options and starts its workers
-at once."""
+"""The report's options that the command line needs before the report's code is imported
+(their defaults and their checks): this module imports nothing else, so ``campaign --help``
+and a bad option answer at once."""
 
 from campaign.errors import ReportError
 
@@ -15,12 +14,6 @@ every such artefact out with a margin of three. Below it, a dynamic increment of
 of the governing moment (the deck's overall vibration, which does not scale with the small
 moment) already moves the ratio by tens of per cent, so the ratio measures that vibration over
 a small denominator rather than an amplification of the moment."""
-WORKER_MODULES = ("campaign.analysis.scenario", "campaign.report.extremes",
-                  "campaign.report.figures", "campaign.report.render",
-                  "matplotlib.backends.backend_agg")
-"""What the report's worker processes import as they start: the statistics of a scenario, and
-the figure recipes with the canvas that renders them."""
-
 
 def check_options(code_factor: float, design_quantile: float | None, small_share: float) -> None:
     """One-line :class:`~campaign.errors.ReportError` for an option out of range."""
