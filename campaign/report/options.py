@@ -15,6 +15,7 @@ of the governing moment (the deck's overall vibration, which does not scale with
 moment) already moves the ratio by tens of per cent, so the ratio measures that vibration over
 a small denominator rather than an amplification of the moment."""
 
+
 def check_options(code_factor: float, design_quantile: float | None, small_share: float) -> None:
     """One-line :class:`~campaign.errors.ReportError` for an option out of range."""
     if not code_factor > 0:
