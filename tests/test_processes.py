@@ -5,6 +5,7 @@ test is about."""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 import textwrap
@@ -28,31 +29,33 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
-def test_workers_are_reused_and_stopped():
-    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
+def _printed(code: str) -> str:
+    """What ``code`` prints in a fresh interpreter (which must exit 0)."""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
-    assert out.stdout.strip() == "ok"
+    return out.stdout.strip()
+
+
+def test_workers_are_reused_and_stopped():
+    assert _printed(SCRIPT) == "ok"
+
+
+def _imported(modules: str, names: tuple[str, ...]) -> list[str]:
+    """Which of ``names`` are imported after importing ``modules`` in a fresh interpreter."""
+    return ast.literal_eval(_printed(f"import sys, {modules}; "
+                         f"print([m for m in {names!r} if m in sys.modules])"))
 
 
 def test_the_command_line_imports_no_analysis_code():
     # The command line imports a stage when a command needs it: `campaign --help` and a bad
     # option answer without the 2.5-3 s of imports of the analysis and the report.
-    code = ("import sys, campaign.cli; heavy = [m for m in ('pandas', 'scipy', 'matplotlib', "
-            "'pyarrow', 'numba', 'campaign.report.html', 'campaign.run.launch') "
-            "if m in sys.modules]; print(heavy)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert out.stdout.strip() == "[]"
+    heavy = ("pandas", "scipy", "matplotlib", "pyarrow", "numba", "campaign.report.html",
+             "campaign.run.launch")
+    assert _imported("campaign.cli", heavy) == []
 
 
 def test_the_report_process_imports_no_scipy():
     # The report's own process reads the fitted tables; only the workers fit and draw
     # (scipy.stats is about 1 s of imports on this machine's cores).
-    code = ("import sys, campaign.report.html, campaign.analysis.tables; "
-            "print([m for m in ('scipy',) if m in sys.modules])")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=120)
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert out.stdout.strip() == "[]"
+    assert _imported("campaign.report.html, campaign.analysis.tables", ("scipy",)) == []
