@@ -1,6 +1,6 @@
-"""The local worker processes of the statistics and the figures (campaign/processes.py): reused
-from call to call, stopped when a command is done with them; and what the command line and the
-report's own process import. Each test runs in a fresh interpreter, so no worker of another
+"""The local worker processes of the statistics and the figures (campaign/processes.py): stopped
+when a command is done with them, and started again by the next call; and what the command line
+and the report's own process import. Each test runs in a fresh interpreter, so no worker of another
 test is about."""
 
 from __future__ import annotations
@@ -16,13 +16,16 @@ SCRIPT = textwrap.dedent("""
     from campaign.processes import in_processes, stop_processes
 
     first = set(in_processes(2, lambda _: os.getpid(), range(8)))
-    again = set(in_processes(2, lambda _: os.getpid(), range(8)))
-    assert first and again <= first, (first, again)  # the second call reuses the workers
+    assert first and os.getpid() not in first, first  # worker processes ran the tasks
     assert first <= {p.pid for p in psutil.Process().children(recursive=True)}
+    workers = [psutil.Process(p) for p in first]
     stop_processes()
-    assert not any(psutil.pid_exists(p) for p in first), first  # killed, and reaped
-    squares = list(in_processes(2, lambda x: x * x, range(5)))
-    assert squares == [0, 1, 4, 9, 16], squares  # the next call starts new workers
+    # killed: wait for each to end (a killed process may still be a zombie for a moment)
+    _, alive = psutil.wait_procs(workers, timeout=120)
+    assert not alive, alive
+    squares = list(in_processes(2, lambda x: (x * x, os.getpid()), range(5)))
+    assert [q for q, _ in squares] == [0, 1, 4, 9, 16], squares
+    assert not {pid for _, pid in squares} & first  # the next call started new workers
     stop_processes()
     stop_processes()  # no workers: nothing to do
     print("ok")
@@ -37,7 +40,7 @@ def _printed(code: str) -> str:
     return out.stdout.strip()
 
 
-def test_workers_are_reused_and_stopped():
+def test_workers_are_stopped_and_started_again():
     assert _printed(SCRIPT) == "ok"
 
 
