@@ -46,8 +46,9 @@ def _compiled(module: str = "compiled") -> ModuleType | None:
         return None
 
 
-def _steps() -> ModuleType:
-    """:mod:`campaign.physics.compiled_steps`: the time-stepping loops."""
+def _steps() -> ModuleType | None:
+    """:mod:`campaign.physics.compiled_steps`: the time-stepping loops (None where numba does
+    not import; callers run only when :func:`enabled`)."""
     return _compiled("compiled_steps")
 
 
