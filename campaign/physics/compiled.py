@@ -21,7 +21,9 @@ def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     """Max and min over time of (p, q, r) @ basis per node; histories (n_nodes, n_t).
 
     The fast-math flags only let max and min assume no NaN (the histories are checked finite);
-    no product or sum is reordered or fused, so every plane value is the numpy formula's.
+    no product or sum is reordered or fused, so every plane value is the numpy formula's. Four
+    time steps per pass, folded into each envelope by one max (or min) of five values: see
+    :func:`quarter_plane_sweep`.
     """
     n_nodes, n_t = mx_t.shape
     n_rows = basis.shape[1]
@@ -30,17 +32,26 @@ def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     b_p, b_q, b_r = basis[0].copy(), basis[1].copy(), basis[2].copy()
     top = np.empty(n_rows)
     bottom = np.empty(n_rows)
+    last = n_t - 1
     for node in range(n_nodes):
         top[:] = -np.inf
         bottom[:] = np.inf
-        for step in range(n_t):
-            p = 0.5 * (mx_t[node, step] + my_t[node, step])
-            q = 0.5 * (mx_t[node, step] - my_t[node, step])
-            r = mxy_t[node, step]
+        mx, my, mxy = mx_t[node], my_t[node], mxy_t[node]
+        for step in range(0, n_t, 4):
+            # a count that is not a multiple of 4 repeats the last step: the same envelope
+            t0, t1, t2, t3 = step, min(step + 1, last), min(step + 2, last), min(step + 3, last)
+            p0, q0, r0 = 0.5 * (mx[t0] + my[t0]), 0.5 * (mx[t0] - my[t0]), mxy[t0]
+            p1, q1, r1 = 0.5 * (mx[t1] + my[t1]), 0.5 * (mx[t1] - my[t1]), mxy[t1]
+            p2, q2, r2 = 0.5 * (mx[t2] + my[t2]), 0.5 * (mx[t2] - my[t2]), mxy[t2]
+            p3, q3, r3 = 0.5 * (mx[t3] + my[t3]), 0.5 * (mx[t3] - my[t3]), mxy[t3]
             for j in range(n_rows):
-                v = p * b_p[j] + q * b_q[j] + r * b_r[j]
-                top[j] = max(top[j], v)
-                bottom[j] = min(bottom[j], v)
+                bp, bq, br = b_p[j], b_q[j], b_r[j]
+                v0 = p0 * bp + q0 * bq + r0 * br
+                v1 = p1 * bp + q1 * bq + r1 * br
+                v2 = p2 * bp + q2 * bq + r2 * br
+                v3 = p3 * bp + q3 * bq + r3 * br
+                top[j] = max(top[j], v0, v1, v2, v3)
+                bottom[j] = min(bottom[j], v0, v1, v2, v3)
         hi[node] = top
         lo[node] = bottom
     return hi, lo
@@ -55,7 +66,11 @@ def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     quarter (``c2``, ``s2`` their double-angle cosines and sines); rows 2k and 2k + 1 are the
     max and min of the k-th quantity. These give m_n and m_nt on all four quarters (see
     ``kernels.plane_sweep_quarters``). Four time steps per pass: each envelope value is loaded
-    and stored once per four steps (a max or min is exact, so the grouping changes nothing).
+    and stored once per four steps (a max or min is exact, so the grouping changes nothing),
+    by one max (or min) of the old value and the four new ones. That form vectorises to plain
+    vector max and store; nested two-value maxima became a compare and a masked store per
+    envelope, which made the loop about three times slower (35-42 ms instead of 12-14 ms
+    for the 361 nodes and 734 steps of a crossing at 20 m/s).
     """
     n_nodes, n_t = mx_t.shape
     n_q = c2.shape[0]
@@ -85,18 +100,18 @@ def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
                 b0, b1, b2, b3 = p0 - u0, p1 - u1, p2 - u2, p3 - u3
                 c0, c1, c2_, c3 = p0 - w0, p1 - w1, p2 - w2, p3 - w3
                 d0, d1, d2, d3 = p0 + w0, p1 + w1, p2 + w2, p3 + w3
-                env[0, j] = max(env[0, j], max(max(a0, a1), max(a2, a3)))
-                env[1, j] = min(env[1, j], min(min(a0, a1), min(a2, a3)))
-                env[2, j] = max(env[2, j], max(max(b0, b1), max(b2, b3)))
-                env[3, j] = min(env[3, j], min(min(b0, b1), min(b2, b3)))
-                env[4, j] = max(env[4, j], max(max(c0, c1), max(c2_, c3)))
-                env[5, j] = min(env[5, j], min(min(c0, c1), min(c2_, c3)))
-                env[6, j] = max(env[6, j], max(max(d0, d1), max(d2, d3)))
-                env[7, j] = min(env[7, j], min(min(d0, d1), min(d2, d3)))
-                env[8, j] = max(env[8, j], max(max(u0, u1), max(u2, u3)))
-                env[9, j] = min(env[9, j], min(min(u0, u1), min(u2, u3)))
-                env[10, j] = max(env[10, j], max(max(w0, w1), max(w2, w3)))
-                env[11, j] = min(env[11, j], min(min(w0, w1), min(w2, w3)))
+                env[0, j] = max(env[0, j], a0, a1, a2, a3)
+                env[1, j] = min(env[1, j], a0, a1, a2, a3)
+                env[2, j] = max(env[2, j], b0, b1, b2, b3)
+                env[3, j] = min(env[3, j], b0, b1, b2, b3)
+                env[4, j] = max(env[4, j], c0, c1, c2_, c3)
+                env[5, j] = min(env[5, j], c0, c1, c2_, c3)
+                env[6, j] = max(env[6, j], d0, d1, d2, d3)
+                env[7, j] = min(env[7, j], d0, d1, d2, d3)
+                env[8, j] = max(env[8, j], u0, u1, u2, u3)
+                env[9, j] = min(env[9, j], u0, u1, u2, u3)
+                env[10, j] = max(env[10, j], w0, w1, w2, w3)
+                env[11, j] = min(env[11, j], w0, w1, w2, w3)
         out[node] = env
     return out
 
