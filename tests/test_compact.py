@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import errno
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -127,6 +128,52 @@ def test_reading_api_gives_the_same_tables_in_both_layouts(store, pristine):
     for t in KEYS:
         merged = st.read_job_tables(t, ids)
         assert all(merged[j].equals(own[t][j]) for j in ids)
+
+
+def test_a_few_jobs_of_a_merged_file_decode_only_their_row_groups(store, monkeypatch):
+    # The statistics read a scenario's crossings a block at a time: each block decodes the row
+    # groups that hold its jobs, not the whole merged file (which made a report of a compacted
+    # 3,600-job store take 290 s and 3.5 GiB instead of about 60 s and 1.3 GiB).
+    monkeypatch.setattr(compact_mod, "ROW_GROUP_ROWS", 64)
+    st = api.open_store(store)
+    ids = sorted(r["job_id"] for r in st.records() if r["kind"] == "total")
+    own = st.read_job_tables("planes", ids)
+    compact_store(store)
+    (path,) = sorted((store / "planes" / "kind=total").glob("*.parquet"))
+    meta = pq.ParquetFile(path).metadata
+    decoded: list[int] = []
+    real = pq.ParquetFile.read_row_groups
+
+    def counting(self, row_groups, *args, **kwargs):
+        decoded.extend(row_groups)
+        return real(self, row_groups, *args, **kwargs)
+
+    monkeypatch.setattr(pq.ParquetFile, "read_row_groups", counting)
+    for job in (ids[0], ids[-1]):
+        (table,) = st.read_job_tables("planes", [job]).values()
+        assert table.equals(own[job])
+        rows = sum(meta.row_group(g).num_rows for g in decoded)
+        assert own[job].num_rows <= rows <= own[job].num_rows + 2 * 64 < meta.num_rows
+        decoded.clear()
+
+
+def test_a_merged_file_altered_after_a_read_is_found_by_the_next(store):
+    # Its size and hash are checked once per process while the file is unchanged; a file
+    # written to since (another modification time) is hashed again, and the change found.
+    compact_store(store)
+    st = api.open_store(store)
+    ids = sorted(r["job_id"] for r in st.records() if r["kind"] == "total")
+    st.read_job_tables("planes", ids[:1])
+    (path,) = sorted((store / "planes" / "kind=total").glob("*.parquet"))
+    before = path.stat()
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x01  # same size
+    path.write_bytes(bytes(data))
+    # a write within the clock's resolution can keep the time: make it a later one
+    os.utime(path, ns=(before.st_atime_ns, before.st_mtime_ns + 10**9))
+    assert path.stat().st_mtime_ns != before.st_mtime_ns
+    with pytest.raises(StoreError, match="checksum mismatch"):
+        st.read_job_tables("planes", ids[:1])
 
 
 def test_a_later_launch_extends_a_compacted_store_and_compacting_again_merges_it(tmp_path,

@@ -25,6 +25,7 @@ from typer.testing import CliRunner
 from campaign import api
 from campaign.analysis import scenario as scenario_module
 from campaign.analysis import sink as sink_module
+from campaign.analysis import tables as tables_module
 from campaign.analysis.critical import critical_orientations
 from campaign.analysis.cube import split_kinds
 from campaign.analysis.design import design_moments, design_planes
@@ -34,7 +35,13 @@ from campaign.analysis.precision import hw_column, precision_table
 from campaign.analysis.scenario import ScenarioJobs, StatsParams, scenario_jobs, scenario_tables
 from campaign.analysis.sink import TableSink, spool_tables
 from campaign.analysis.statistics import seed_statistics
-from campaign.analysis.tables import compute_stats, process_mapper, stats_current, table_names
+from campaign.analysis.tables import (
+    compute_stats,
+    load_stats,
+    process_mapper,
+    stats_current,
+    table_names,
+)
 from campaign.cli import app
 from campaign.columns import FACTOR_VALUES, PLANE_MOMENTS, SCENARIO_KEYS
 from campaign.errors import ReportError, StoreLockedError
@@ -327,6 +334,31 @@ def test_row_groups_are_bounded_and_do_not_change_the_tables(store, streamed, tm
         pd.testing.assert_frame_equal(
             enveloped_factors(copy / "stats" / "factors.parquet", copy),
             enveloped_factors(store / "stats" / "factors.parquet", store), check_exact=True)
+
+
+def test_the_report_forms_the_plane_envelope_as_the_statistics_write_it(store, tmp_path,
+                                                                         monkeypatch):
+    # A load_stats(plane_envelope=True) that computes the tables forms the factors' envelope
+    # from the row groups as they are written, without reading the table back: the same frame
+    # as the read of the written file, for parts of this process and spooled ones, over many
+    # row groups.
+    monkeypatch.setattr(sink_module, "PART_ROWS", 500)
+    for mapper in (None, lambda fn, items: map(fn, items)):
+        copy = _stats_copy(store, tmp_path / str(mapper is None))
+        with monkeypatch.context() as m:
+            m.setattr(tables_module, "enveloped_factors", _no_read_back)
+            tapped = load_stats(copy, mapper, plane_envelope=True, n_boot=N_BOOT)
+        assert stats_current(copy)
+        read = load_stats(copy, mapper, plane_envelope=True, n_boot=N_BOOT)  # read back now
+        path = copy / "stats" / "factors.parquet"
+        assert pq.ParquetFile(path).num_row_groups >= 9 * 3
+        pd.testing.assert_frame_equal(tapped.factors, read.factors, check_exact=True)
+        pd.testing.assert_frame_equal(tapped.factors, enveloped_factors(path, copy),
+                                      check_exact=True)
+
+
+def _no_read_back(*args, **kwargs):
+    raise AssertionError("the factors table was read back")
 
 
 def test_the_sink_takes_frames_and_spooled_files(tmp_path):

@@ -46,6 +46,38 @@ def _envelope(plane: pa.Table) -> pd.DataFrame:
         [*keys, "static_max", "hi", "lo"]]
 
 
+class FactorEnvelope:
+    """:func:`enveloped_factors` of a ``factors`` table given a row group at a time (in the
+    table's order), e.g. as the statistics write them: the report then has it without reading
+    the table back."""
+
+    def __init__(self) -> None:
+        self._kept: list[pd.DataFrame] = []
+        self._parts: list[pd.DataFrame] = []
+
+    def add(self, group: pa.Table) -> None:
+        """Take one row group of the table."""
+        plane = _plane_rows(group)
+        self._kept.append(group.filter(pc.invert(plane)).to_pandas())
+        self._parts.append(_envelope(group.filter(plane)))
+
+    def frame(self) -> pd.DataFrame:
+        """The table with its plane rows replaced by their envelope over crossings (empty if
+        no row group was given)."""
+        if not self._kept:
+            return pd.DataFrame()
+        env = concat_frames(self._parts)
+        if not env.empty:  # a scenario split over row groups: combine its parts
+            keys = [*scenario_columns(env), "moment", "theta"]
+            env = env.groupby(keys, dropna=False, observed=True, sort=False).agg(
+                static_max=("static_max", "first"), hi=("hi", "max"),
+                lo=("lo", "min")).reset_index()
+            sense = env["moment"].map({m: s for m, (_, s) in PLANE_MOMENTS.items()})
+            env = env.assign(total_max=np.where(sense > 0, env["hi"], env["lo"]))
+            env = env.drop(columns=["hi", "lo"])
+        return pd.concat([*self._kept, env], ignore_index=True)
+
+
 def enveloped_factors(path: Path, root: Path) -> pd.DataFrame:
     """The ``factors`` table with its plane rows replaced by their envelope over crossings.
 
@@ -61,19 +93,7 @@ def enveloped_factors(path: Path, root: Path) -> pd.DataFrame:
     DataFrame
         The columns of ``factors``; the plane rows as described in the module docstring.
     """
-    kept, parts = [], []
+    envelope = FactorEnvelope()
     for group in row_groups_checked(path, root):
-        plane = _plane_rows(group)
-        kept.append(group.filter(pc.invert(plane)).to_pandas())
-        parts.append(_envelope(group.filter(plane)))
-    if not kept:
-        return pd.DataFrame()
-    env = concat_frames(parts)
-    if not env.empty:  # a scenario split over row groups: combine its parts
-        keys = [*scenario_columns(env), "moment", "theta"]
-        env = env.groupby(keys, dropna=False, observed=True, sort=False).agg(
-            static_max=("static_max", "first"), hi=("hi", "max"), lo=("lo", "min")).reset_index()
-        sense = env["moment"].map({m: s for m, (_, s) in PLANE_MOMENTS.items()})
-        env = env.assign(total_max=np.where(sense > 0, env["hi"], env["lo"]))
-        env = env.drop(columns=["hi", "lo"])
-    return pd.concat([*kept, env], ignore_index=True)
+        envelope.add(group)
+    return envelope.frame()

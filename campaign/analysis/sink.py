@@ -24,9 +24,10 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
 import pandas as pd
 import pyarrow as pa
@@ -45,6 +46,10 @@ memory), so a part is converted, and later read back, a bounded slice at a time.
 Part = pd.DataFrame | Path
 """A table's part: its rows, or a spooled Parquet file of them (:func:`spool_tables`)."""
 
+Tap = Callable[[pa.Table], None]
+"""Takes each row group written to a table, in the table's order (e.g.
+:meth:`campaign.analysis.plane_envelope.FactorEnvelope.add`)."""
+
 
 def _arrow_schema(schema: pa.Schema) -> pa.Schema:
     """A table's schema as its first part gives it (an all-null column is taken as text)."""
@@ -52,6 +57,17 @@ def _arrow_schema(schema: pa.Schema) -> pa.Schema:
         if pa.types.is_null(fld.type):
             schema = schema.set(i, fld.with_type(pa.string()))
     return schema
+
+
+def _options(schema: pa.Schema) -> dict[str, Any]:
+    """Writer options of a stats table: only its text columns dictionary-encoded (scenario
+    keys, moments, job ids: few values each). pyarrow's default also tries a dictionary for
+    every float column and falls back once it grows too large, which made writing the factors
+    table about 2.5 times slower (2.5 s instead of 0.9 s for its 2.6 million rows at 3,600
+    crossings) for a file 3 % smaller."""
+    text = [f.name for f in schema if pa.types.is_string(f.type)
+            or pa.types.is_large_string(f.type)]
+    return {"use_dictionary": text}
 
 
 def _frame_schema(frame: pd.DataFrame) -> pa.Schema:
@@ -66,10 +82,13 @@ def _slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]
                                    preserve_index=False)
 
 
-def _append(writer: pq.ParquetWriter, frame: pd.DataFrame) -> None:
-    """Write a frame's rows to ``writer``, ``PART_ROWS`` rows at a time."""
+def _append(writer: pq.ParquetWriter, frame: pd.DataFrame, tap: Tap | None = None) -> None:
+    """Write a frame's rows to ``writer``, ``PART_ROWS`` rows at a time (each row group also
+    given to ``tap``)."""
     for piece in _slices(frame, writer.schema):
         writer.write_table(piece)
+        if tap is not None:
+            tap(piece)
 
 
 def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
@@ -101,7 +120,8 @@ def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[s
         if frame is None or frame.empty:
             continue
         path = Path(directory) / f"{tag}.{name}.parquet"
-        with pq.ParquetWriter(path, _frame_schema(frame)) as writer:
+        schema = _frame_schema(frame)
+        with pq.ParquetWriter(path, schema, **_options(schema)) as writer:
             _append(writer, frame)
         out[name] = path
         del frame
@@ -118,11 +138,14 @@ class TableSink:
         The tables, in the order they are published.
     directory : Path
         Where ``<name>.parquet`` and the manifest go.
+    taps : dict, optional
+        Table name -> :data:`Tap` given every row group written to that table, as written.
     """
 
-    def __init__(self, names: list[str], directory: Path):
+    def __init__(self, names: list[str], directory: Path, taps: dict[str, Tap] | None = None):
         self.names = list(names)
         self.directory = Path(directory)
+        self.taps = dict(taps or {})
         self.tag = f"{os.getpid()}.{uuid.uuid4().hex[:8]}"
         self.writers: dict[str, pq.ParquetWriter] = {}
 
@@ -154,7 +177,9 @@ class TableSink:
         is refused."""
         writer = self.writers.get(name)
         if writer is None:
-            writer = self.writers[name] = pq.ParquetWriter(self._tmp(name), _arrow_schema(schema))
+            schema = _arrow_schema(schema)
+            writer = self.writers[name] = pq.ParquetWriter(self._tmp(name), schema,
+                                                           **_options(schema))
         if schema.names != writer.schema.names:
             raise ValueError(f"stats table {name}: a part has other columns")
         return writer
@@ -169,13 +194,16 @@ class TableSink:
             A part whose columns differ from the table's first part.
         """
         for name, part in parts.items():
+            tap = self.taps.get(name)
             if isinstance(part, Path):
                 writer = self._writer(name, pq.read_schema(part))
                 for piece in _file_slices(part, writer.schema):
                     writer.write_table(piece)
+                    if tap is not None:
+                        tap(piece)
                 part.unlink()
             elif part is not None and not part.empty:
-                _append(self._writer(name, _frame_schema(part)), part)
+                _append(self._writer(name, _frame_schema(part)), part, tap)
         give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:

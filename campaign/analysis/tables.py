@@ -26,7 +26,7 @@ import pandas as pd
 from campaign.analysis.amplification import DAF_REL_TOL
 from campaign.analysis.critical import critical_rows
 from campaign.analysis.cube import concat_frames, split_kinds
-from campaign.analysis.plane_envelope import enveloped_factors
+from campaign.analysis.plane_envelope import FactorEnvelope, enveloped_factors
 from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.scenario import (
     ScenarioJobs,
@@ -35,7 +35,7 @@ from campaign.analysis.scenario import (
     scenario_tables,
     with_swept,
 )
-from campaign.analysis.sink import Part, TableSink, spool_tables
+from campaign.analysis.sink import Part, TableSink, Tap, spool_tables
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT
 from campaign.columns import MATCH_KEYS, PLANE_MOMENTS, SCENARIO_KEYS, scenario_columns
 from campaign.processes import in_processes
@@ -151,13 +151,14 @@ def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
 
 def write_stats(
     store: Store | str | os.PathLike[str], params: StatsParams | None = None,
-    mapper: Mapper | None = None,
+    mapper: Mapper | None = None, taps: dict[str, Tap] | None = None,
 ) -> str:
-    """Compute the statistics into ``<store>/stats/`` (see :func:`compute_stats`); their key."""
+    """Compute the statistics into ``<store>/stats/`` (see :func:`compute_stats`); their key.
+    ``taps``: table name -> callable given each row group written to it (:class:`TableSink`)."""
     st = _as_store(store)
     params = params or StatsParams()
     key = stats_key(st, **params.as_dict())
-    with TableSink(table_names(), st.root / STATS_DIR) as sink:
+    with TableSink(table_names(), st.root / STATS_DIR, taps) as sink:
         for tables in _computed(st, params, mapper, sink.spool):
             sink.add(tables)
         sink.commit(_manifest_text(key, params))
@@ -221,15 +222,21 @@ def _manifest(store: Store) -> dict[str, Any] | None:
     return json.loads(path.read_text(encoding="utf-8")) if path.is_file() else None
 
 
-def _read_tables(st: Store, key: str, plane_envelope: bool = False) -> StatsTables:
+def _read_tables(st: Store, key: str, plane_envelope: bool = False,
+                 factors: pd.DataFrame | None = None) -> StatsTables:
     """The stored tables (``plane_envelope``: the factors' plane rows as their envelope over
-    crossings, :func:`campaign.analysis.plane_envelope.enveloped_factors`)."""
+    crossings, :func:`campaign.analysis.plane_envelope.enveloped_factors`; ``factors``: that
+    table already formed, as the statistics wrote it)."""
     directory = st.root / STATS_DIR
     tables = {}
     for n in table_names():
         path = directory / f"{n}.parquet"
-        tables[n] = (enveloped_factors(path, st.root) if plane_envelope and n == "factors"
-                     else read_parquet_checked(path, st.root))
+        if n == "factors" and factors is not None:
+            tables[n] = factors
+        elif n == "factors" and plane_envelope:
+            tables[n] = enveloped_factors(path, st.root)
+        else:
+            tables[n] = read_parquet_checked(path, st.root)
     return StatsTables(**tables, key=key)
 
 
@@ -256,13 +263,19 @@ def ensure_stats(
 
     Parameters as for :func:`load_stats`.
     """
-    st = _as_store(store)
+    return _ensure(_as_store(store), mapper, None, **params)[0]
+
+
+def _ensure(st: Store, mapper: Mapper | None, taps: dict[str, Tap] | None,
+            **params: Any) -> tuple[str, bool]:
+    """:func:`ensure_stats`, with the sink's ``taps`` if it computes; the key, and whether it
+    computed."""
     chosen = chosen_params(st, **params)
     man = _manifest(st)
     key = stats_key(st, **chosen.as_dict())
-    if man is None or man.get("key") != key:
-        key = write_stats(st, chosen, mapper)
-    return key
+    if man is not None and man.get("key") == key:
+        return key, False
+    return write_stats(st, chosen, mapper, taps), True
 
 
 def load_stats(
@@ -285,4 +298,9 @@ def load_stats(
         defaults); stored tables of other parameters or other finished jobs are recomputed.
     """
     st = _as_store(store)
-    return _read_tables(st, ensure_stats(st, mapper, **params), plane_envelope)
+    if not plane_envelope:
+        return _read_tables(st, ensure_stats(st, mapper, **params))
+    # when they are computed now, the envelope is formed as the factors are written
+    envelope = FactorEnvelope()
+    key, computed = _ensure(st, mapper, {"factors": envelope.add}, **params)
+    return _read_tables(st, key, True, envelope.frame() if computed else None)

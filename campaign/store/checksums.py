@@ -91,7 +91,28 @@ def mismatch(data: bytes, expected: Digest | None) -> str | None:
         return None
     if len(data) != expected.size:
         return f"truncated or extended: {len(data)} bytes, its record says {expected.size}"
-    if digest_bytes(data, expected.algorithm).hexdigest != expected.hexdigest:
+    return _hash_problem(digest_bytes(data, expected.algorithm), expected)
+
+
+def file_mismatch(path: Path, expected: Digest | None) -> str | None:
+    """:func:`mismatch` of a file, read in chunks (its bytes are never held whole).
+
+    Raises
+    ------
+    OSError
+        The file cannot be read after its ``stat``.
+    """
+    if expected is None:
+        return None
+    problem = size_mismatch(path, expected)
+    if problem:
+        return problem
+    return _hash_problem(digest_file(path, expected.algorithm), expected)
+
+
+def _hash_problem(got: Digest, expected: Digest) -> str | None:
+    """Why a file of digest ``got`` (same size) is not the recorded one, or None."""
+    if got.hexdigest != expected.hexdigest:
         name = "BLAKE3" if expected.algorithm == "blake3" else "SHA-256"
         return f"checksum mismatch: silently altered (its {name} is not the recorded one)"
     return None
@@ -110,5 +131,5 @@ def size_mismatch(path: Path, expected: Digest | None) -> str | None:
     return None
 
 
-__all__ = ["ALGORITHMS", "WRITTEN", "Digest", "digest_bytes", "digest_file", "mismatch",
-           "size_mismatch"]
+__all__ = ["ALGORITHMS", "WRITTEN", "Digest", "digest_bytes", "digest_file", "file_mismatch",
+           "mismatch", "size_mismatch"]

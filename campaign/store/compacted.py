@@ -90,6 +90,35 @@ def read_manifest(root: Path) -> dict[str, Any]:
     return man
 
 
+_SHARED: dict[Path, tuple[tuple[int, ...], dict[str, Any]]] = {}
+"""The last manifest :func:`shared_manifest` read of each store, with the file's identity."""
+
+
+def shared_manifest(root: Path) -> dict[str, Any]:
+    """:func:`read_manifest`, parsed once per process while the file is unchanged (same size,
+    inode, modification and change times): for readers, which must not modify it. A
+    statistics run reads a scenario's jobs a block at a time, and parsing the manifest of a
+    compacted 3,600-job store took 24 ms a block.
+
+    Raises
+    ------
+    StoreError
+        As :func:`read_manifest`.
+    """
+    path = manifest_path(root)
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        return read_manifest(root)
+    ident = (st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns)
+    have = _SHARED.get(path)
+    if have is not None and have[0] == ident:
+        return have[1]
+    man = read_manifest(root)
+    _SHARED[path] = (ident, man)
+    return man
+
+
 def _check_entry(rel: str, entry: Any) -> None:
     """Raise ValueError unless ``entry`` is a well-formed manifest entry."""
     if not isinstance(entry, dict) or Digest.from_dict(entry) is None:
@@ -162,4 +191,5 @@ def jobs_of_files(manifest: dict[str, Any], rels: Iterable[str]) -> set[str]:
 
 
 __all__ = ["MANIFEST", "Location", "jobs_of_files", "locate", "locate_all", "manifest_path",
-           "published_done", "read_manifest", "visible_files", "write_manifest"]
+           "published_done", "read_manifest", "shared_manifest", "visible_files",
+           "write_manifest"]

@@ -13,7 +13,9 @@ commands that fix the store, never a traceback of the Parquet reader.
 
 from __future__ import annotations
 
+from bisect import bisect_left, bisect_right
 from collections.abc import Iterable, Iterator
+from itertools import accumulate
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -23,8 +25,14 @@ import pyarrow.parquet as pq
 
 from campaign.columns import STATIC, TOTAL, job_parts, part_name
 from campaign.errors import StoreError
-from campaign.store.checksums import Digest, mismatch, size_mismatch
-from campaign.store.compacted import Location, locate, read_manifest, visible_files
+from campaign.store.checksums import Digest, file_mismatch, mismatch, size_mismatch
+from campaign.store.compacted import (
+    Location,
+    locate,
+    read_manifest,
+    shared_manifest,
+    visible_files,
+)
 from campaign.store.layout import read_record, why
 
 if TYPE_CHECKING:
@@ -125,6 +133,79 @@ def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
         raise damaged(root, path, _decode_problem(exc)) from None
 
 
+_VERIFIED: set[tuple[Any, ...]] = set()
+"""The compacted files whose size and hash this process found right, each with its identity
+then (path, size, inode, modification and change times, recorded hash): a file written to,
+replaced or touched since has another identity and is hashed again."""
+
+
+def _hashed_once(path: Path, digest: Digest | None, root: Path) -> None:
+    """Check a file's size and hash against ``digest``, once per process while it is unchanged
+    (a statistics run reads each compacted file a block of jobs at a time)."""
+    try:
+        st = path.stat()
+        ident = (str(path), st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns,
+                 None if digest is None else digest.hexdigest)
+        if digest is None or ident in _VERIFIED:
+            return
+        problem = file_mismatch(path, digest)
+    except OSError as exc:
+        raise damaged(root, path, "missing" if isinstance(exc, FileNotFoundError)
+                      else f"unreadable ({why(exc)})") from None
+    if problem:
+        raise damaged(root, path, problem)
+    _VERIFIED.add(ident)
+
+
+def read_rows_checked(path: Path, digest: Digest | None, columns: list[str] | None,
+                      root: Path, spans: list[tuple[int, int]]) -> list[pa.Table]:
+    """Row ranges of one (compacted) Parquet file, decoding only the row groups that hold them:
+    the file's size and hash are checked first (once per process while it is unchanged), and
+    the page checksums of what is decoded.
+
+    Parameters
+    ----------
+    spans : list of (first row, rows)
+        The ranges, e.g. the jobs' entries of the compaction manifest.
+
+    Returns
+    -------
+    list of pyarrow.Table
+        One table per range, in the order of ``spans``.
+
+    Raises
+    ------
+    StoreError
+        Missing, truncated, altered, undecodable, or shorter than a range (one line).
+    """
+    _hashed_once(path, digest, root)
+    try:
+        pf = pq.ParquetFile(path, page_checksum_verification=True)
+        try:
+            sizes = [pf.metadata.row_group(g).num_rows for g in range(pf.num_row_groups)]
+            starts = list(accumulate(sizes, initial=0))
+            if any(first < 0 or first + rows > starts[-1] for first, rows in spans):
+                raise damaged(root, path, f"holds {starts[-1]} rows, fewer than its manifest "
+                                          "entry says")
+            groups = sorted({g for first, rows in spans
+                             for g in range(bisect_right(starts, first) - 1,
+                                            bisect_left(starts, first + rows))})
+            data = pf.read_row_groups(groups, columns=columns, use_threads=False)
+        finally:
+            pf.close()
+    except FileNotFoundError:
+        raise damaged(root, path, "missing") from None
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise damaged(root, path, _decode_problem(exc)) from None
+    # row r of row group g is row at[g] + r - starts[g] of ``data``
+    at = dict(zip(groups, accumulate((sizes[g] for g in groups), initial=0), strict=False))
+    out = []
+    for first, rows in spans:
+        g = bisect_right(starts, first) - 1
+        out.append(data.slice(at[g] + first - starts[g], rows) if rows else data.slice(0, 0))
+    return out
+
+
 def _job_location(store: Store, table: str, job_id: str, rec: dict[str, Any] | None,
                   found: dict[str, list[Location]], kind: str | None = None) -> Location:
     """The one location of a done job's rows in partition ``kind`` (default: the job's own
@@ -183,7 +264,7 @@ def read_job_tables(store: Store, table: str, job_ids: Iterable[str],
     """
     ids = list(job_ids)
     records = {j: read_record(store.jobs_dir / f"{j}.json") for j in ids}
-    manifest = read_manifest(store.root)
+    manifest = shared_manifest(store.root)
     found = locate(store.root, table, {j: r for j, r in records.items() if r is not None},
                    manifest, files=_files_of(store.root, table, ids, manifest))
     places = {j: _job_location(store, table, j, records.get(j), found, kind) for j in ids}
@@ -194,10 +275,14 @@ def read_job_tables(store: Store, table: str, job_ids: Iterable[str],
     out: dict[str, pa.Table] = {}
     common = SharedColumns(shared) if shared else None
     for path, jobs in by_file.items():
-        data = read_checked(path, places[jobs[0]].digest, cols, store.root, common)
-        for j in jobs:
-            loc = places[j]
-            out[j] = data if loc.rows is None else data.slice(loc.offset, loc.rows)
+        first = places[jobs[0]]
+        if first.compacted:  # only the row groups that hold these jobs
+            spans = [(places[j].offset, places[j].rows) for j in jobs]
+            out.update(zip(jobs, read_rows_checked(path, first.digest, cols, store.root, spans),
+                           strict=True))
+            continue
+        data = read_checked(path, first.digest, cols, store.root, common)
+        out.update((j, data) for j in jobs)
     return {j: out[j] for j in ids}
 
 
@@ -291,4 +376,4 @@ def row_groups_checked(path: Path, root: Path, columns: list[str] | None = None
 
 
 __all__ = ["damaged", "fix_hint", "read_checked", "read_dataset", "read_job_tables",
-           "read_parquet_checked", "row_groups_checked"]
+           "read_parquet_checked", "read_rows_checked", "row_groups_checked"]
