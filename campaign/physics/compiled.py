@@ -15,6 +15,18 @@ jit = numba.njit(cache=True, nogil=True)
 """The compilation every loop without fast-math flags uses (cached on disk)."""
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _four_states(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray, step: int) -> tuple:
+    """(p, q, r) of steps ``step`` .. ``step + 3``, p = (m_x + m_y)/2, q = (m_x - m_y)/2,
+    r = m_xy; a count that is not a multiple of 4 repeats the last step (the same envelope)."""
+    last = mx.shape[0] - 1
+    t0, t1, t2, t3 = step, min(step + 1, last), min(step + 2, last), min(step + 3, last)
+    return (0.5 * (mx[t0] + my[t0]), 0.5 * (mx[t0] - my[t0]), mxy[t0],
+            0.5 * (mx[t1] + my[t1]), 0.5 * (mx[t1] - my[t1]), mxy[t1],
+            0.5 * (mx[t2] + my[t2]), 0.5 * (mx[t2] - my[t2]), mxy[t2],
+            0.5 * (mx[t3] + my[t3]), 0.5 * (mx[t3] - my[t3]), mxy[t3])
+
+
 @numba.njit(cache=True, nogil=True, fastmath={"nnan", "ninf", "nsz"})
 def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
                 basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -32,18 +44,12 @@ def plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
     b_p, b_q, b_r = basis[0].copy(), basis[1].copy(), basis[2].copy()
     top = np.empty(n_rows)
     bottom = np.empty(n_rows)
-    last = n_t - 1
     for node in range(n_nodes):
         top[:] = -np.inf
         bottom[:] = np.inf
         mx, my, mxy = mx_t[node], my_t[node], mxy_t[node]
         for step in range(0, n_t, 4):
-            # a count that is not a multiple of 4 repeats the last step: the same envelope
-            t0, t1, t2, t3 = step, min(step + 1, last), min(step + 2, last), min(step + 3, last)
-            p0, q0, r0 = 0.5 * (mx[t0] + my[t0]), 0.5 * (mx[t0] - my[t0]), mxy[t0]
-            p1, q1, r1 = 0.5 * (mx[t1] + my[t1]), 0.5 * (mx[t1] - my[t1]), mxy[t1]
-            p2, q2, r2 = 0.5 * (mx[t2] + my[t2]), 0.5 * (mx[t2] - my[t2]), mxy[t2]
-            p3, q3, r3 = 0.5 * (mx[t3] + my[t3]), 0.5 * (mx[t3] - my[t3]), mxy[t3]
+            p0, q0, r0, p1, q1, r1, p2, q2, r2, p3, q3, r3 = _four_states(mx, my, mxy, step)
             for j in range(n_rows):
                 bp, bq, br = b_p[j], b_q[j], b_r[j]
                 v0 = p0 * bp + q0 * bq + r0 * br
@@ -81,14 +87,8 @@ def quarter_plane_sweep(mx_t: np.ndarray, my_t: np.ndarray, mxy_t: np.ndarray,
             env[2 * k, :] = -np.inf
             env[2 * k + 1, :] = np.inf
         mx, my, mxy = mx_t[node], my_t[node], mxy_t[node]
-        last = n_t - 1
         for step in range(0, n_t, 4):
-            # a count that is not a multiple of 4 repeats the last step: the same envelope
-            t0, t1, t2, t3 = step, min(step + 1, last), min(step + 2, last), min(step + 3, last)
-            p0, q0, r0 = 0.5 * (mx[t0] + my[t0]), 0.5 * (mx[t0] - my[t0]), mxy[t0]
-            p1, q1, r1 = 0.5 * (mx[t1] + my[t1]), 0.5 * (mx[t1] - my[t1]), mxy[t1]
-            p2, q2, r2 = 0.5 * (mx[t2] + my[t2]), 0.5 * (mx[t2] - my[t2]), mxy[t2]
-            p3, q3, r3 = 0.5 * (mx[t3] + my[t3]), 0.5 * (mx[t3] - my[t3]), mxy[t3]
+            p0, q0, r0, p1, q1, r1, p2, q2, r2, p3, q3, r3 = _four_states(mx, my, mxy, step)
             for j in range(n_q):  # written out: a helper per quantity stops vectorisation
                 cj = c2[j]
                 sj = s2[j]
