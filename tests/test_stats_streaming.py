@@ -235,6 +235,25 @@ def test_local_processes_give_the_same_statistics(store, streamed):
         pd.testing.assert_frame_equal(getattr(tables, name), streamed[name], check_exact=True)
 
 
+def test_the_last_scenario_in_parts_gives_the_same_tables(store, streamed, tmp_path):
+    # Nine scenarios on two processes: the ninth is reduced in two parts, one per process, and
+    # its tables are made from their reductions: exactly the tables of one pass, in memory and
+    # written (spooled parts).
+    def two(fn, items):
+        return map(fn, items)
+
+    two.workers = 2
+    scenarios = scenario_jobs(api.open_store(store).jobs())
+    plan = tables_module._plan(scenarios, 2)
+    assert [i for i, _, whole in plan if not whole] == [8, 8]
+    assert sum(len(sj.totals) for i, sj, _ in plan if i == 8) == len(scenarios[8].totals)
+    in_memory = compute_stats(store, n_boot=N_BOOT, write=False, mapper=two)
+    written = compute_stats(_stats_copy(store, tmp_path), n_boot=N_BOOT, mapper=two)
+    for name in table_names():
+        for got in (in_memory, written):
+            pd.testing.assert_frame_equal(getattr(got, name), streamed[name], check_exact=True)
+
+
 def test_the_report_reads_the_plane_rows_as_their_envelope(store, streamed):
     # The report's bounded-memory read of `factors`: every row but the per-crossing plane rows
     # as stored; those replaced by one row per scenario, moment and theta whose curves are those

@@ -178,6 +178,22 @@ class _Reductions:
         self.env: dict[str, list[np.ndarray]] = {}
         self.planes: dict[str, np.ndarray] = {}
         self.grid: Cube | None = None
+        self.static_env: Cube | None = None  # the envelopes of the (last) static
+
+    def extend(self, later: _Reductions) -> None:
+        """Take the reductions of the crossings that follow these (a scenario's next part):
+        the same as reducing all of them block by block, in job order."""
+        self.factors = later.factors if not self.factors else [
+            have + more for have, more in zip(self.factors, later.factors, strict=True)]
+        for mine, theirs in ((self.daf, later.daf), (self.env, later.env)):
+            for k, v in theirs.items():
+                mine.setdefault(k, []).extend(v)
+        for c, block in later.planes.items():
+            have = self.planes.get(c)
+            pick = np.maximum if c.endswith("max") else np.minimum
+            self.planes[c] = block if have is None else pick(have, block)
+        self.grid = later.grid if later.grid is not None else self.grid
+        self.static_env = later.static_env if later.static_env is not None else self.static_env
 
     def add(self, sc: Scenario) -> None:
         """Reduce one block of crossings."""
@@ -267,6 +283,12 @@ def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams) -> dict[st
         ``factors``, ``summary``, ``node_summary``, ``design``, ``design_critical`` (plates) and
         ``extremes``, with the columns of :class:`campaign.analysis.tables.StatsTables`.
     """
+    return reduced_tables(root, sj, scenario_reductions(root, sj, params))
+
+
+def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Reductions:
+    """What the tables keep of a scenario's crossings, or of a part of them
+    (:func:`split_scenario`), read a block at a time."""
     st = Store(root)
     red = _Reductions(params)
     for static, totals in sj.pairs():  # one static (shared) or one per crossing (its own)
@@ -279,11 +301,32 @@ def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams) -> dict[st
             red.add(Scenario(s_env, t_env, s_pl, t_pl))
             del t_env, t_pl
             give_back()  # the block's arrays and tables
+        red.static_env = s_env
+    return red
+
+
+def reduced_tables(root: str, sj: ScenarioJobs, red: _Reductions) -> dict[str, pd.DataFrame]:
+    """The tables of :func:`scenario_tables` from the reductions of all of ``sj``'s crossings
+    (one :func:`scenario_reductions`, or its parts' :meth:`_Reductions.extend`-ed in order)."""
     try:
-        return _finish(st, sj, red, s_env)
+        return _finish(Store(root), sj, red, red.static_env)
     finally:
         del red
         give_back()
+
+
+def split_scenario(sj: ScenarioJobs, parts: int) -> list[ScenarioJobs]:
+    """The scenario's crossings in up to ``parts`` consecutive parts (in job order), each with
+    the scenario's static; the scenario whole if its crossings have their own statics or are
+    fewer than the parts. Reducing the parts and extending the first part's reductions by the
+    others in order gives the scenario's tables exactly (blocks of crossings do not change
+    them)."""
+    shared = STATIC_ID not in sj.totals or len(sj.static) == 1
+    if parts < 2 or not shared or len(sj.totals) < parts:
+        return [sj]
+    bounds = np.linspace(0, len(sj.totals), parts + 1).astype(int)
+    return [ScenarioJobs(sj.static, sj.totals.iloc[a:b].reset_index(drop=True))
+            for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
 def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube) -> dict[str, pd.DataFrame]:

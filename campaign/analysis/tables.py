@@ -8,7 +8,8 @@ processes, :mod:`campaign.run.stats` on a Dask cluster) and must give their resu
 the tables are the same wherever the tasks ran. Only one scenario's tables are held at a time;
 when the tables are written and the tasks run in other processes, each task writes its tables to
 the sink's spool directory (:func:`campaign.analysis.sink.spool_tables`) and only the file names
-travel back.
+travel back. On local processes the last scenarios, which would leave processes idle, are split
+into parts whose reductions travel back and are finished here (:func:`_plan`).
 """
 
 from __future__ import annotations
@@ -31,8 +32,11 @@ from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.scenario import (
     ScenarioJobs,
     StatsParams,
+    reduced_tables,
     scenario_jobs,
+    scenario_reductions,
     scenario_tables,
+    split_scenario,
     with_swept,
 )
 from campaign.analysis.sink import Part, TableSink, Tap, spool_tables
@@ -123,29 +127,66 @@ def _serial(fn: Callable, items: Iterable) -> Iterator:
 
 def process_mapper(jobs: int) -> Mapper | None:
     """The mapper that runs the scenarios on ``jobs`` local processes, in order (None for one:
-    this process). Each worker reads its scenario's files itself; only the tables travel."""
-    return partial(in_processes, jobs) if jobs > 1 else None
+    this process). Each worker reads its scenario's files itself; only the tables travel. Its
+    ``workers`` attribute says how many run at once (see :func:`_plan`)."""
+    if jobs <= 1:
+        return None
+    mapper = partial(in_processes, jobs)
+    mapper.workers = jobs  # type: ignore[attr-defined]
+    return mapper
 
 
-def spooled_tables(root: str, sj: ScenarioJobs, params: StatsParams, directory: str
-                   ) -> dict[str, Path]:
-    """:func:`~campaign.analysis.scenario.scenario_tables` written to Parquet files in
-    ``directory`` (a sink's spool); the files by table name."""
-    return spool_tables(scenario_tables(root, sj, params), directory)
+def _plan(scenarios: list[ScenarioJobs], workers: int) -> list[tuple[int, ScenarioJobs, bool]]:
+    """The tasks (scenario index, its jobs or a part of them, whole?) of ``workers`` processes.
+
+    A scenario at a time per process leaves processes idle while the last scenarios run (the
+    ninth of nine on two processes: 6 s alone at 400 seeds): those are split into parts
+    (:func:`~campaign.analysis.scenario.split_scenario`) so that every process has one."""
+    left = len(scenarios) % workers if workers > 1 else 0
+    tasks = []
+    for i, sj in enumerate(scenarios):
+        split = left and i >= len(scenarios) - left
+        parts = split_scenario(sj, -(-workers // left)) if split else [sj]
+        tasks += [(i, part, len(parts) == 1) for part in parts]
+    return tasks
+
+
+def _task(root: str, params: StatsParams, directory: str | None,
+          task: tuple[int, ScenarioJobs, bool]) -> Any:
+    """One task of :func:`_plan` (in a worker): a whole scenario's tables (as spooled files when
+    ``directory`` is given), or a part's reductions."""
+    _, sj, whole = task
+    if not whole:
+        return scenario_reductions(root, sj, params)
+    tables = scenario_tables(root, sj, params)
+    return tables if directory is None else spool_tables(tables, directory)
 
 
 def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
               spool: Path | None = None) -> Iterator[dict[str, Part]]:
     """The tables of each scenario, then the critical orientations of the static jobs (a
-    scenario's tables as spooled files when ``spool`` is given and ``mapper`` runs the tasks)."""
+    scenario's tables as spooled files when ``spool`` is given and ``mapper`` runs the tasks).
+    A scenario split into parts (:func:`_plan`) has its tables made here from its parts'
+    reductions, in order."""
     jobs = st.jobs()
     if jobs.empty:
         return
     done = with_swept(jobs[jobs["job_id"].isin(st.done_ids())], list(st.swept()))
-    task = partial(scenario_tables, str(st.root), params=params)
-    if spool is not None and mapper is not None:  # the tables travel as file names
-        task = partial(spooled_tables, str(st.root), params=params, directory=str(spool))
-    yield from (mapper or _serial)(task, scenario_jobs(done))
+    scenarios = scenario_jobs(done)
+    plan = _plan(scenarios, getattr(mapper, "workers", 1))
+    directory = str(spool) if spool is not None and mapper is not None else None
+    task = partial(_task, str(st.root), params, directory)
+    parts: dict[int, list] = {}
+    for (i, _, whole), result in zip(plan, (mapper or _serial)(task, plan), strict=True):
+        if whole:
+            yield result
+            continue
+        parts.setdefault(i, []).append(result)
+        if len(parts[i]) == sum(1 for j, _, _ in plan if j == i):
+            first, *rest = parts.pop(i)
+            for later in rest:
+                first.extend(later)
+            yield reduced_tables(str(st.root), scenarios[i], first)
     yield {"critical": static_critical(st, split_kinds(done)[0])}
 
 
