@@ -30,6 +30,8 @@ from typer.testing import CliRunner
 
 from campaign import api
 from campaign import engine as real_engine
+from campaign.analysis import tables as tables_module
+from campaign.analysis.scenario import scenario_jobs
 from campaign.analysis.tables import StatsTables, compute_stats, process_mapper, stats_current
 from campaign.cli import app
 from campaign.config import validate_config
@@ -85,14 +87,13 @@ elif point == "mid-write":  # half of a data file's bytes in its temporary file
             atomic_write(dest, torn, tmp_dir)
         real_bytes(dest, data, tmp_dir)
     writing.atomic_write_bytes = write_bytes
-elif point == "spooled":  # the n-th scenario's spooled tables copied: kill the process group
-    from pathlib import Path
+elif point == "added":  # the n-th scenario's tables added to the sink: kill the process group
     import campaign.analysis.sink as sink
     real_add = sink.TableSink.add
     def add(self, parts):
-        spooled = any(isinstance(p, Path) for p in parts.values())
+        scenario = "factors" in parts
         real_add(self, parts)
-        if spooled and hit():
+        if scenario and hit():
             os.killpg(0, signal.SIGKILL)  # this process and its statistics workers
     sink.TableSink.add = add
 elif point == "crossing":
@@ -259,13 +260,16 @@ def test_statistics_killed_then_verified_and_recomputed_to_the_same_tables(
         (reference / "stats" / "manifest.json").read_text())["key"]
 
 
-def test_statistics_on_two_processes_killed_after_the_spooled_scenario(tmp_path, reference):
-    # `campaign report --jobs 2` killed (with its workers) once the scenario's spooled
-    # tables were copied: no table is published, the spool is a noted leftover, and the next
-    # computation gives the reference's tables.
+def test_statistics_on_two_processes_killed_after_the_scenario(tmp_path, reference):
+    # `campaign report --jobs 2` killed (with its workers) once the scenario's tables were
+    # added: no table is published, the spool is a noted leftover, and the next computation
+    # gives the reference's tables. The store's one scenario is reduced in two parts, one per
+    # process, and finished in the killed process (the last scenarios `_plan` splits).
     store = tmp_path / "store"
     shutil.copytree(reference, store, ignore=shutil.ignore_patterns("stats"))
-    proc = subprocess.Popen([sys.executable, "-c", HARNESS, "stats-processes", "spooled", "1",
+    plan = tables_module._plan(scenario_jobs(api.open_store(store).jobs()), 2)
+    assert [whole for _, _, whole in plan] == [False, False]
+    proc = subprocess.Popen([sys.executable, "-c", HARNESS, "stats-processes", "added", "1",
                              "after", str(store)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     _, err = proc.communicate(timeout=300)
