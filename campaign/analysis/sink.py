@@ -24,7 +24,7 @@ from __future__ import annotations
 import os
 import shutil
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -82,10 +82,10 @@ def _slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]
                                    preserve_index=False)
 
 
-def _append(writer: pq.ParquetWriter, frame: pd.DataFrame, tap: Tap | None = None) -> None:
-    """Write a frame's rows to ``writer``, ``PART_ROWS`` rows at a time (each row group also
-    given to ``tap``)."""
-    for piece in _slices(frame, writer.schema):
+def _write(writer: pq.ParquetWriter, pieces: Iterable[pa.Table], tap: Tap | None = None
+           ) -> None:
+    """Write each piece to ``writer`` as a row group (and give it to ``tap``)."""
+    for piece in pieces:
         writer.write_table(piece)
         if tap is not None:
             tap(piece)
@@ -122,7 +122,7 @@ def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[s
         path = Path(directory) / f"{tag}.{name}.parquet"
         schema = _frame_schema(frame)
         with pq.ParquetWriter(path, schema, **_options(schema)) as writer:
-            _append(writer, frame)
+            _write(writer, _slices(frame, writer.schema))
         out[name] = path
         del frame
         give_back()
@@ -197,13 +197,11 @@ class TableSink:
             tap = self.taps.get(name)
             if isinstance(part, Path):
                 writer = self._writer(name, pq.read_schema(part))
-                for piece in _file_slices(part, writer.schema):
-                    writer.write_table(piece)
-                    if tap is not None:
-                        tap(piece)
+                _write(writer, _file_slices(part, writer.schema), tap)
                 part.unlink()
             elif part is not None and not part.empty:
-                _append(self._writer(name, _frame_schema(part)), part, tap)
+                writer = self._writer(name, _frame_schema(part))
+                _write(writer, _slices(part, writer.schema), tap)
         give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:

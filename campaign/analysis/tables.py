@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, fields
 from functools import partial
@@ -176,13 +177,14 @@ def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
     plan = _plan(scenarios, getattr(mapper, "workers", 1))
     directory = str(spool) if spool is not None and mapper is not None else None
     task = partial(_task, str(st.root), params, directory)
+    n_parts = Counter(i for i, _, _ in plan)
     parts: dict[int, list] = {}
     for (i, _, whole), result in zip(plan, (mapper or _serial)(task, plan), strict=True):
         if whole:
             yield result
             continue
         parts.setdefault(i, []).append(result)
-        if len(parts[i]) == sum(1 for j, _, _ in plan if j == i):
+        if len(parts[i]) == n_parts[i]:
             first, *rest = parts.pop(i)
             for later in rest:
                 first.extend(later)

@@ -118,8 +118,7 @@ def read_checked(path: Path, digest: Digest | None, columns: list[str] | None,
     try:
         data = path.read_bytes()
     except OSError as exc:
-        raise damaged(root, path, "missing" if isinstance(exc, FileNotFoundError)
-                      else f"unreadable ({why(exc)})") from None
+        raise damaged(root, path, _os_problem(exc)) from None
     problem = mismatch(data, digest)
     if problem:
         raise damaged(root, path, problem)
@@ -139,19 +138,25 @@ then (path, size, inode, modification and change times, recorded hash): a file w
 replaced or touched since has another identity and is hashed again."""
 
 
+def _os_problem(exc: OSError) -> str:
+    """What an error reading a file says of it."""
+    return "missing" if isinstance(exc, FileNotFoundError) else f"unreadable ({why(exc)})"
+
+
 def _hashed_once(path: Path, digest: Digest | None, root: Path) -> None:
     """Check a file's size and hash against ``digest``, once per process while it is unchanged
     (a statistics run reads each compacted file a block of jobs at a time)."""
+    if digest is None:
+        return
     try:
         st = path.stat()
         ident = (str(path), st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns,
-                 None if digest is None else digest.hexdigest)
-        if digest is None or ident in _VERIFIED:
+                 digest.hexdigest)
+        if ident in _VERIFIED:
             return
         problem = file_mismatch(path, digest)
     except OSError as exc:
-        raise damaged(root, path, "missing" if isinstance(exc, FileNotFoundError)
-                      else f"unreadable ({why(exc)})") from None
+        raise damaged(root, path, _os_problem(exc)) from None
     if problem:
         raise damaged(root, path, problem)
     _VERIFIED.add(ident)
