@@ -11,7 +11,9 @@ numbers again on a Dask cluster (``LocalCluster``, two worker processes).
 
 from __future__ import annotations
 
+import platform
 import shutil
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +25,7 @@ from distributed import LocalCluster
 from typer.testing import CliRunner
 
 from campaign import api
+from campaign.analysis import memory
 from campaign.analysis import scenario as scenario_module
 from campaign.analysis import sink as sink_module
 from campaign.analysis import tables as tables_module
@@ -134,6 +137,29 @@ def test_blocks_of_crossings_do_not_change_the_tables(store, streamed, monkeypat
     small = compute_stats(store, n_boot=N_BOOT, write=False)
     for name in table_names():
         pd.testing.assert_frame_equal(getattr(small, name), streamed[name], check_exact=True)
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="the heap settings are glibc's")
+def test_a_scenarios_blocks_run_with_freed_pages_reused(store, streamed, monkeypatch):
+    # glibc takes the settings (mallopt returns 0 for a value it refuses, e.g. an mmap
+    # threshold over its 32 MiB maximum) and its initial ones back after the block.
+    with memory.freed_pages_reused() as took:
+        assert took
+    assert memory._set(memory.DEFAULT)
+    # The blocks of every scenario are read within it, and the tables are the same exactly.
+    entered = []
+
+    @contextmanager
+    def recorded():
+        with memory.freed_pages_reused() as took:
+            entered.append(took)
+            yield took
+
+    monkeypatch.setattr(scenario_module, "freed_pages_reused", recorded)
+    again = compute_stats(store, n_boot=N_BOOT, write=False)
+    assert entered == [True] * 9
+    for name in table_names():
+        pd.testing.assert_frame_equal(getattr(again, name), streamed[name], check_exact=True)
 
 
 def test_design_quantile_streamed(store):

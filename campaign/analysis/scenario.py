@@ -37,7 +37,7 @@ from campaign.analysis.factors import (
     scenario_factors,
     theta_envelope,
 )
-from campaign.analysis.memory import give_back
+from campaign.analysis.memory import freed_pages_reused, give_back
 from campaign.analysis.reading import read_cube, value_columns
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics, seed_statistics
 from campaign.columns import (
@@ -291,17 +291,18 @@ def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Re
     (:func:`split_scenario`), read a block at a time."""
     st = Store(root)
     red = _Reductions(params)
-    for static, totals in sj.pairs():  # one static (shared) or one per crossing (its own)
-        s_env = _cube(st, "envelopes", static)
-        s_pl = read_cube(st, "planes", static, value_columns("planes"))
-        rows = s_env.x.size if s_pl is None else s_pl.theta.size * s_pl.x.size
-        for block in _blocks(totals, rows):
-            t_env = _cube(st, "envelopes", block)
-            t_pl = None if s_pl is None else _cube(st, "planes", block)
-            red.add(Scenario(s_env, t_env, s_pl, t_pl))
-            del t_env, t_pl
-            give_back()  # the block's arrays and tables
-        red.static_env = s_env
+    with freed_pages_reused():  # the blocks reuse each other's pages
+        for static, totals in sj.pairs():  # one static (shared) or one per crossing (its own)
+            s_env = _cube(st, "envelopes", static)
+            s_pl = read_cube(st, "planes", static, value_columns("planes"))
+            rows = s_env.x.size if s_pl is None else s_pl.theta.size * s_pl.x.size
+            for block in _blocks(totals, rows):
+                t_env = _cube(st, "envelopes", block)
+                t_pl = None if s_pl is None else _cube(st, "planes", block)
+                red.add(Scenario(s_env, t_env, s_pl, t_pl))
+                del t_env, t_pl
+                give_back(heap=False)  # Arrow's pool; the heap's pages are reused
+            red.static_env = s_env
     return red
 
 
