@@ -32,7 +32,8 @@ REUSE = {M_MMAP_THRESHOLD: 32 * 2**20, M_TRIM_THRESHOLD: 128 * 2**20}
 from the heap, whose top may hold 128 MiB of free memory before a free trims it."""
 
 DEFAULT = {M_MMAP_THRESHOLD: 128 * 2**10, M_TRIM_THRESHOLD: 128 * 2**10}
-"""After it: glibc's initial thresholds (arrays over 128 KiB mapped, freed to the system)."""
+"""After it: glibc's initial thresholds (arrays over 128 KiB mapped, freed to the system), now
+fixed (glibc no longer raises them as it frees large arrays)."""
 
 
 @functools.cache
@@ -53,7 +54,9 @@ def freed_pages_reused() -> Iterator[bool]:
     """Within the block: freed pages stay in the C heap for reuse (:data:`REUSE`); after it,
     :data:`DEFAULT` and :func:`give_back`, so the process holds no more than before it.
 
-    Yields whether the C library took the settings (False elsewhere than on glibc).
+    Yields whether the C library took the settings (False elsewhere than on glibc). They are
+    the process's: in a process that runs several scenarios at once on threads (a Dask worker),
+    the first to finish ends them for the others, which changes their speed, not their results.
     """
     took = _set(REUSE)
     try:
