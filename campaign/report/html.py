@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from campaign.analysis.memory import give_back
 from campaign.analysis.tables import StatsTables, load_stats, process_mapper
 from campaign.errors import ReportError
 from campaign.report import page, parameters, sections
@@ -187,7 +188,9 @@ def run_report(
         atomic_write_bytes(out / RANK_CSV, _csv(opts["correlations"]))
     if not tables["extremes"].empty:
         atomic_write_bytes(out / EXTREMES_CSV, _csv(tables["extremes"]))
-    figs = _write_figures(out, _context(st, stats, opts), jobs)
+    ctx = _context(st, stats, opts)
+    give_back()  # what the statistics and tables freed, before the figures (the peak)
+    figs = _write_figures(out, ctx, jobs)
     atomic_write_bytes(out / "report.html", _html(st, stats, figs, tables, opts).encode("utf-8"))
     n_figs = sum(len(items) for _, items in figs)
     return (f"{format_findings(findings)}\n\n" + "\n".join(tables["sentences"]) +

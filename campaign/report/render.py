@@ -14,6 +14,7 @@ from collections.abc import Callable, Iterable, Iterator
 from matplotlib import rc_context
 from matplotlib.figure import Figure
 
+from campaign.analysis.memory import give_back
 from campaign.processes import in_processes
 
 DPI = 90
@@ -34,9 +35,13 @@ matplotlib measuring every panel's tick labels to place it: a fifth of the drawi
 
 
 def draw_png(draw: Callable[[], Figure]) -> bytes:
-    """Draw one figure (with :data:`STYLE`) and render it as PNG bytes."""
-    with rc_context(STYLE):
-        return png_bytes(draw())
+    """Draw one figure (with :data:`STYLE`) and render it as PNG bytes; the memory the figure
+    freed goes back to the system (the workers draw beside the report's process at its peak)."""
+    try:
+        with rc_context(STYLE):
+            return png_bytes(draw())
+    finally:
+        give_back()
 
 
 def render_all(draws: Iterable[Callable[[], Figure]], jobs: int = 1) -> Iterator[bytes]:
