@@ -4,9 +4,11 @@ statistics' scenarios (:func:`campaign.analysis.tables.process_mapper`) and the 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable, Iterator
 
 from joblib import Parallel, delayed, parallel_config
+from threadpoolctl import ThreadpoolController
 
 WORKER_IDLE_S = 60.0
 """A local worker process with no task left exits after this idle time (s). The report draws
@@ -41,3 +43,14 @@ def stop_processes() -> None:
     executor = reusable_executor._executor  # noqa: SLF001 - loky keeps no other handle to it
     if executor is not None:
         executor.shutdown(wait=True, kill_workers=True)
+
+
+@functools.cache
+def blas_controller() -> ThreadpoolController:
+    """This process's BLAS and OpenMP libraries, found once: finding them takes about 9 ms,
+    which ``threadpool_limits`` spent on every job. The libraries the engine calls (numpy's
+    and scipy's) are loaded before the search."""
+    import scipy.linalg  # noqa: F401
+    import scipy.sparse.linalg  # noqa: F401
+
+    return ThreadpoolController()

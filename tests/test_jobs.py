@@ -285,7 +285,7 @@ def test_a_job_runs_with_one_thread_in_every_blas_library_of_its_process():
     # finds no library left with more than one thread, so --jobs cannot change round-off.
     from threadpoolctl import ThreadpoolController
 
-    from campaign.run.execute import blas_controller
+    from campaign.processes import blas_controller
 
     assert blas_controller() is blas_controller()
     with blas_controller().limit(limits=1):

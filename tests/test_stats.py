@@ -27,10 +27,12 @@ from campaign.analysis import (
     seed_statistics,
 )
 from campaign.analysis.design import design_moments, wood_armer_bound
+from campaign.analysis.statistics import grouped_statistics
 from campaign.analysis.tables import compute_stats, load_stats, stats_current
 from campaign.engine import build_model, crossing_response, envelopes_from_outputs
 from campaign.physics.params import PlateParams, RoadParams, SolverParams, TruckParams
 from campaign.physics.planes import plane_moments, wood_armer_envelopes
+from campaign.processes import blas_controller
 
 SMOKE = Path(__file__).resolve().parents[1] / "configs" / "smoke.yaml"
 EXACT = 1e-12  # hand-worked ratios of exactly representable inputs: round-off only
@@ -215,6 +217,22 @@ def test_bootstrap_ci_is_reproducible_and_has_the_bootstrap_width():
     se = sample.std(ddof=0) / np.sqrt(sample.size)
     assert (wide[1] - wide[0]) / 2 == pytest.approx(1.96 * se, rel=0.05)
     assert (wide[1] + wide[0]) / 2 == pytest.approx(sample.mean(), abs=0.1 * se)
+
+
+def test_bootstrap_cis_do_not_depend_on_the_blas_threads_of_the_process():
+    # A report's process (BLAS on every core) finishes a split scenario that its one-thread
+    # workers reduced, and a Dask worker may run several threads: the CIs must be the same.
+    # The sizes are those of a scenario's node DAF (361 nodes x 100 seeds), where a
+    # multi-threaded product rounded some bootstrap means differently.
+    rng = np.random.default_rng(5)
+    values = rng.normal(1.1, 0.05, (361, 100))
+    codes = np.repeat(np.arange(361), 100)
+    runs = []
+    for threads in (1, 2):
+        with blas_controller().limit(limits=threads, user_api="blas"):
+            runs.append(grouped_statistics(values.ravel(), codes, 361))
+    for k in runs[0]:
+        np.testing.assert_array_equal(runs[0][k], runs[1][k])
 
 
 # --- design moments ---------------------------------------------------------------------------

@@ -15,6 +15,8 @@ import functools
 import numpy as np
 import pandas as pd
 
+from campaign.processes import blas_controller
+
 N_BOOT = 2000
 BOOT_SEED = 0
 LEVEL = 0.95
@@ -48,9 +50,13 @@ def _block_stats(
     if n > 1:
         counts = boot_counts(n, n_boot, seed).T / n
         tails = [(1.0 - level) / 2.0, (1.0 + level) / 2.0]
-        for start in range(0, g, chunk):
-            means = v[start : start + chunk] @ counts
-            ci[:, start : start + chunk] = np.quantile(means, tails, axis=1)
+        # one BLAS thread: a multi-threaded product rounds some means differently, and the same
+        # scenario's node CIs then differed in their last bits between a worker (one thread)
+        # and the report's process finishing a split scenario (13 of 32,490 at 100 seeds)
+        with blas_controller().limit(limits=1, user_api="blas"):
+            for start in range(0, g, chunk):
+                means = v[start : start + chunk] @ counts
+                ci[:, start : start + chunk] = np.quantile(means, tails, axis=1)
     return {"n": np.full(g, n), "mean": v.mean(axis=1), "std": std, "p5": q[0], "p50": q[1],
             "p95": q[2], "ci_low": ci[0], "ci_high": ci[1]}
 

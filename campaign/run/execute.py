@@ -19,7 +19,6 @@ own static envelopes (``JobResult.static_envelopes``), the reference of its DAF.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import logging
 import os
 import time
@@ -30,13 +29,13 @@ from datetime import datetime, timezone
 from typing import Any, NamedTuple
 
 import numpy as np
-from threadpoolctl import ThreadpoolController
 
 from campaign import engine as _engine
 from campaign.columns import STATIC
 from campaign.engine import Envelopes
 from campaign.physics.interaction import SolverError
 from campaign.physics.params import SolverParams
+from campaign.processes import blas_controller
 from campaign.run.job import Job
 
 log = logging.getLogger(__name__)
@@ -165,17 +164,6 @@ class _Analysis(NamedTuple):
     static: Envelopes | None
     info: dict[str, Any]
     timings: dict[str, float]
-
-
-@functools.cache
-def blas_controller() -> ThreadpoolController:
-    """This process's BLAS and OpenMP libraries, found once: finding them takes about 9 ms,
-    which ``threadpool_limits`` spent on every job. The libraries the engine calls (numpy's
-    and scipy's) are loaded before the search."""
-    import scipy.linalg  # noqa: F401
-    import scipy.sparse.linalg  # noqa: F401
-
-    return ThreadpoolController()
 
 
 def run_job(job: Job, engine: Engine,
