@@ -189,9 +189,7 @@ class _Reductions:
             for k, v in theirs.items():
                 mine.setdefault(k, []).extend(v)
         for c, block in later.planes.items():
-            have = self.planes.get(c)
-            pick = np.maximum if c.endswith("max") else np.minimum
-            self.planes[c] = block if have is None else pick(have, block)
+            self._fold_plane(c, block)
         self.grid = later.grid if later.grid is not None else self.grid
         self.static_env = later.static_env if later.static_env is not None else self.static_env
 
@@ -224,10 +222,13 @@ class _Reductions:
         if self.params.design_quantile is not None:
             return
         for c, _ in PLANE_MOMENTS.values():
-            block = over_seeds(planes.values[c], c.endswith("max"), None)
-            have = self.planes.get(c)
-            pick = np.maximum if c.endswith("max") else np.minimum
-            self.planes[c] = block if have is None else pick(have, block)
+            self._fold_plane(c, over_seeds(planes.values[c], c.endswith("max"), None))
+
+    def _fold_plane(self, c: str, block: np.ndarray) -> None:
+        """Fold a block's envelope over seeds of plane column ``c`` into the running one."""
+        have = self.planes.get(c)
+        pick = np.maximum if c.endswith("max") else np.minimum
+        self.planes[c] = block if have is None else pick(have, block)
 
     def factor_frame(self) -> pd.DataFrame:
         """The scenario's factor rows, in the order of the all-in-memory computation (once:

@@ -110,6 +110,19 @@ def file_mismatch(path: Path, expected: Digest | None) -> str | None:
     return _hash_problem(digest_file(path, expected.algorithm), expected)
 
 
+def file_identity(path: Path) -> tuple[int, ...]:
+    """Size, inode, modification and change times (ns) of a file: another value means it was
+    written to, replaced or touched since (a reader's cache of what it found in it is stale).
+
+    Raises
+    ------
+    OSError
+        The file cannot be ``stat``-ed.
+    """
+    st = path.stat()
+    return st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns
+
+
 def _hash_problem(got: Digest, expected: Digest) -> str | None:
     """Why a file of digest ``got`` (same size) is not the recorded one, or None."""
     if got.hexdigest != expected.hexdigest:
@@ -131,5 +144,5 @@ def size_mismatch(path: Path, expected: Digest | None) -> str | None:
     return None
 
 
-__all__ = ["ALGORITHMS", "WRITTEN", "Digest", "digest_bytes", "digest_file", "file_mismatch",
-           "mismatch", "size_mismatch"]
+__all__ = ["ALGORITHMS", "WRITTEN", "Digest", "digest_bytes", "digest_file", "file_identity",
+           "file_mismatch", "mismatch", "size_mismatch"]

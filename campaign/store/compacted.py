@@ -25,7 +25,7 @@ from typing import Any
 from campaign.columns import TABLES, job_parts, part_name
 from campaign.errors import StoreError
 from campaign.store.atomic import atomic_write_bytes
-from campaign.store.checksums import Digest
+from campaign.store.checksums import Digest, file_identity
 
 MANIFEST = "compaction.json"
 """The compaction manifest, at the store's root."""
@@ -107,10 +107,9 @@ def shared_manifest(root: Path) -> dict[str, Any]:
     """
     path = manifest_path(root)
     try:
-        st = path.stat()
+        ident = file_identity(path)
     except FileNotFoundError:
         return read_manifest(root)
-    ident = (st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns)
     have = _SHARED.get(path)
     if have is not None and have[0] == ident:
         return have[1]

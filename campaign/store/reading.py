@@ -25,7 +25,13 @@ import pyarrow.parquet as pq
 
 from campaign.columns import STATIC, TOTAL, job_parts, part_name
 from campaign.errors import StoreError
-from campaign.store.checksums import Digest, file_mismatch, mismatch, size_mismatch
+from campaign.store.checksums import (
+    Digest,
+    file_identity,
+    file_mismatch,
+    mismatch,
+    size_mismatch,
+)
 from campaign.store.compacted import (
     Location,
     locate,
@@ -149,9 +155,7 @@ def _hashed_once(path: Path, digest: Digest | None, root: Path) -> None:
     if digest is None:
         return
     try:
-        st = path.stat()
-        ident = (str(path), st.st_size, st.st_ino, st.st_mtime_ns, st.st_ctime_ns,
-                 digest.hexdigest)
+        ident = (str(path), *file_identity(path), digest.hexdigest)
         if ident in _VERIFIED:
             return
         problem = file_mismatch(path, digest)
