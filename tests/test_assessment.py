@@ -11,11 +11,13 @@ import pytest
 
 from campaign.analysis.rating import (
     FACTOR_SETS,
+    INSERTION_KEEP,
     beta_index,
     design_permanent,
     exceedance,
     factor_set,
     fitted_sf,
+    fold_largest,
     over_crossings,
     plane_capacity,
     rating_factor,
@@ -157,6 +159,19 @@ def test_the_streamed_quantile_equals_numpys_over_every_crossing():
     assert red.top["bottom"].shape[0] == upper_quantile_keep(137, 0.95) == 8
     np.testing.assert_allclose(red.characteristic("bottom"), np.quantile(values, 0.95, axis=0),
                                rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("keep", [1, 6, INSERTION_KEEP, INSERTION_KEEP + 1, 60])
+def test_the_kept_largest_values_are_the_sorted_samples_top(keep):
+    """Both ways of folding (insertion up to INSERTION_KEEP, partition beyond) keep exactly the
+    largest values of every column, whatever the blocks, ties included."""
+    rng = np.random.default_rng(keep)
+    values = np.round(rng.gumbel(size=(97, 3, 4)), 1).astype(np.float32)  # with ties
+    kept = None
+    for start in range(0, 97, 11):
+        kept = fold_largest(kept, values[start:start + 11], keep)
+    np.testing.assert_array_equal(np.sort(kept, axis=0)[::-1],
+                                  np.sort(values, axis=0)[::-1][:keep])
 
 
 def test_the_closed_form_survival_function_is_scipys():

@@ -122,6 +122,49 @@ def upper_quantile_keep(n: int, q: float) -> int:
     return n - int(np.floor((n - 1) * q))
 
 
+INSERTION_KEEP = 16
+"""Up to this many kept values, :func:`fold_largest` inserts row by row (2 ``keep`` elementwise
+passes a row, contiguous); beyond it, it partitions (whose cost does not grow with ``keep``)."""
+
+
+def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int) -> np.ndarray:
+    """The ``keep`` largest values of every column of ``kept`` and ``rows`` together.
+
+    Parameters
+    ----------
+    kept : ndarray (K, ...) or None
+        What an earlier call returned (None: nothing yet).
+    rows : ndarray (J, ...)
+        Further values (finite), one row per crossing.
+    keep : int
+        How many to keep, >= 1.
+
+    Returns
+    -------
+    ndarray (min(K + J, keep), ...)
+        The largest values of each column: sorted in decreasing order along axis 0 once
+        ``keep`` rows have been seen with ``keep <= INSERTION_KEEP``, in no order otherwise
+        (the same values either way).
+    """
+    both_small = kept is None or len(kept) < keep
+    if keep > INSERTION_KEEP or both_small:
+        both = rows if kept is None else np.concatenate([kept, rows])
+        if len(both) <= keep:
+            return both.copy()
+        if keep > INSERTION_KEEP:  # a copy: a slice would keep the whole block alive
+            return np.partition(both, len(both) - keep, axis=0)[-keep:].copy()
+        return np.sort(both, axis=0)[::-1][:keep].copy()
+    out = kept.copy()
+    carry, high = np.empty_like(out[0]), np.empty_like(out[0])
+    for row in rows:  # insertion into the decreasing columns: what falls out is carried down
+        carry[...] = row
+        for k in range(keep):
+            np.maximum(out[k], carry, out=high)
+            np.minimum(out[k], carry, out=carry)
+            out[k] = high
+    return out
+
+
 def beta_index(p: np.ndarray | float) -> np.ndarray:
     """Reliability index beta = -Phi^-1(p)."""
     from scipy.special import ndtri  # scipy.special only: the report avoids scipy.stats

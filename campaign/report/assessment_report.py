@@ -2,9 +2,10 @@
 campaign's dynamic allowance, the longitudinal/transverse-only check beside them, a map and a
 theta sweep of the governing scenario, and the probability that a crossing exceeds the capacity.
 
-``stats/assessment.parquet`` (one row per scenario, node, plane and face) is read a batch of
-rows at a time and reduced, so the section holds one scenario's rows at most;
-``stats/assessment_crossings.parquet`` (one row per crossing) is read whole.
+The section reads ``stats/assessment_governing.parquet`` (per scenario and traffic action, the
+governing rating factor), the rows of the governing scenario from ``stats/assessment.parquet``
+(one row per scenario, node, plane and face: one scenario's rows at most) and
+``stats/assessment_crossings.parquet`` (one row per crossing) whole.
 """
 
 from __future__ import annotations
@@ -25,82 +26,33 @@ from campaign.report.findings import scenario_label
 ACTIONS = {"rf_code": "code allowance", "rf_campaign": "campaign FDAF",
            "rf_total": "characteristic total"}
 """The three traffic actions of a rating factor and their labels."""
-AXES = (0.0, 90.0)
-"""The planes of a longitudinal/transverse-only check (degrees)."""
-BATCH = 1 << 16
-READ = ("x", "y", "theta", "face", *ACTIONS, "rf_campaign_low", "allowance_campaign")
-
-
-def _codes(frame: pd.DataFrame, keys: list[str]) -> np.ndarray:
-    """Each row's scenario number within ``frame`` (mixed radix of each key's factorisation)."""
-    codes = np.zeros(len(frame), dtype=np.int64)
-    for k in keys:
-        c, uniques = pd.factorize(frame[k], use_na_sentinel=False)
-        codes = codes * max(1, len(uniques)) + c
-    return codes
-
-
-def _best(frame: pd.DataFrame, codes: np.ndarray, col: str) -> pd.DataFrame:
-    """Per scenario the row of the smallest finite ``col`` (a scenario without one: none)."""
-    v = frame[col].to_numpy(float)
-    ok = np.flatnonzero(np.isfinite(v))
-    if ok.size == 0:
-        return frame.iloc[:0]
-    order = ok[np.lexsort((v[ok], codes[ok]))]
-    first = order[np.r_[0, np.flatnonzero(np.diff(codes[order])) + 1]]
-    return frame.iloc[first]
+READ = ("x", "y", "theta", "face", *ACTIONS)
+"""The columns of ``assessment.parquet`` the figures read."""
 
 
 def governing(path: Path) -> pd.DataFrame:
-    """Per scenario and action: the smallest RF over every node, plane and face, where it is,
-    and the smallest over the planes 0 and 90 degrees (read in batches of rows).
-
-    Returns
-    -------
-    DataFrame
-        Scenario columns, ``action``, ``rf``, ``x``, ``y``, ``theta``, ``face``, ``rf_axes``,
-        ``theta_axes``, ``allowance_campaign``, ``rf_campaign_low``.
-    """
-    pf = pq.ParquetFile(path)
-    keys = scenario_columns(pf.schema_arrow.names)
-    kept: list[pd.DataFrame] = []
-    for batch in pf.iter_batches(BATCH, columns=[*keys, *READ]):
-        frame = batch.to_pandas()
-        codes = _codes(frame, keys)
-        on_axes = frame["theta"].isin(AXES).to_numpy()
-        axes, axes_codes = frame[on_axes], codes[on_axes]
-        for col in ACTIONS:
-            kept.append(_best(frame, codes, col).assign(_action=col, _axes=False))
-            kept.append(_best(axes, axes_codes, col).assign(_action=col, _axes=True))
-    rows = pd.concat(kept, ignore_index=True)
-    out = []
-    for _, g in rows.groupby([*keys, "_action"], dropna=False, sort=True, observed=True):
-        action = g["_action"].iloc[0]
-        every, axes = g[~g["_axes"]], g[g["_axes"]]
-        best = every.loc[every[action].idxmin()]
-        ax = axes.loc[axes[action].idxmin()] if not axes.empty else None
-        out.append({**{k: best[k] for k in keys}, "action": action, "rf": best[action],
-                    "x": best["x"], "y": best["y"], "theta": best["theta"], "face": best["face"],
-                    "rf_axes": np.nan if ax is None else ax[action],
-                    "theta_axes": np.nan if ax is None else ax["theta"],
-                    "allowance_campaign": best["allowance_campaign"],
-                    "rf_campaign_low": best["rf_campaign_low"]})
+    """``assessment_governing.parquet`` (per scenario and action the smallest RF, where it is,
+    and the smallest over the planes 0 and 90 degrees), in scenario and action order."""
+    frame = pd.read_parquet(path)
+    keys = scenario_columns(frame.columns)
     order = {a: i for i, a in enumerate(ACTIONS)}
-    frame = pd.DataFrame(out)
     return frame.sort_values([*keys, "action"], key=lambda c: c.map(order) if c.name ==
                              "action" else c, ignore_index=True)
 
 
 def scenario_rows(path: Path, keys: dict) -> pd.DataFrame:
-    """Every row of one scenario (read in batches, the others dropped)."""
+    """Every row of one scenario: the key columns of each row group are read, and the other
+    columns of the row groups holding some of its rows (the statistics write a scenario's rows
+    together)."""
     pf = pq.ParquetFile(path)
     parts = []
-    for batch in pf.iter_batches(BATCH, columns=[*keys, *READ]):
-        frame = batch.to_pandas()
+    for i in range(pf.metadata.num_row_groups):
+        frame = pf.read_row_group(i, columns=list(keys)).to_pandas()
         mask = np.ones(len(frame), dtype=bool)
         for k, v in keys.items():
             mask &= (frame[k].isna() if pd.isna(v) else frame[k] == v).to_numpy()
-        parts.append(frame[mask])
+        if mask.any():
+            parts.append(pf.read_row_group(i, columns=list(READ)).to_pandas()[mask])
     return pd.concat(parts, ignore_index=True)
 
 
@@ -229,9 +181,10 @@ def _probability(crossings: pd.DataFrame, keys: list[str], block: AssessmentConf
 def assessment_section(stats_dir: Path, block: AssessmentConfig) -> str | None:
     """The section's HTML, or None when the statistics hold no assessment rows."""
     path, cpath = stats_dir / "assessment.parquet", stats_dir / "assessment_crossings.parquet"
-    if not path.is_file() or pq.ParquetFile(path).metadata.num_rows == 0:
+    gpath = stats_dir / "assessment_governing.parquet"
+    if not gpath.is_file() or pq.ParquetFile(gpath).metadata.num_rows == 0:
         return None
-    gov = governing(path)
+    gov = governing(gpath)
     keys = [c for c in gov.columns if c in scenario_columns(gov.columns)]
     f = factor_set(block.factors)
     parts, rows = [], []

@@ -34,6 +34,7 @@ from campaign.analysis.rating import (
     FACES,
     design_permanent,
     factor_set,
+    fold_largest,
     margins,
     plane_capacity,
     rating_factor,
@@ -46,9 +47,14 @@ from campaign.physics.moments.capacity import LayerSection, layer_problem, layer
 from campaign.physics.moments.planes import plane_moments
 from campaign.physics.params import BeamParams, PlateParams
 from campaign.stats.layer_process import layer_moments
+from campaign.stats.store_reader import done_records_of
 
-TABLES = ("assessment", "assessment_crossings")
+TABLES = ("assessment", "assessment_crossings", "assessment_governing")
 """The tables this module writes to ``stats/``."""
+ACTIONS = ("rf_code", "rf_campaign", "rf_total")
+"""The rating factors of the three traffic actions (``assessment_governing``'s ``action``)."""
+AXES = (0.0, 90.0)
+"""The planes of a longitudinal/transverse-only check (degrees)."""
 COLUMNS = {"bottom": ("mn_max", "mx_max"), "top": ("mn_min", "mx_min")}
 """Per face: the plane column (plates) and the envelope column (beams) read."""
 FAMILY = {"plane": {"bottom": "mn_sag", "top": "mn_hog"},
@@ -208,11 +214,7 @@ class AssessmentReduction:
 
     def _fold_top(self, face: str, total: np.ndarray) -> None:
         """Keep the ``keep`` largest total moments of every node and plane."""
-        have = self.top.get(face)
-        both = total if have is None else np.concatenate([have, total])
-        if len(both) > self.keep:  # a copy: the slice would keep the whole partition alive
-            both = np.partition(both, len(both) - self.keep, axis=0)[-self.keep:].copy()
-        self.top[face] = both
+        self.top[face] = fold_largest(self.top.get(face), total, self.keep)
 
     def extend(self, later: AssessmentReduction) -> None:
         """Take the reductions of the crossings that follow (a scenario's next part)."""
@@ -239,7 +241,7 @@ class AssessmentReduction:
                 {**_key_columns(keys, len(cross)), **{c: cross[c] for c in cross.columns}})}
         s = self.shared
         if s is None or not self.top:
-            return {**out, "assessment": None}
+            return {**out, "assessment": None, "assessment_governing": None}
         f = factor_set(self.block.factors)
         kind = "plane" if s.planes else "beam"
         n_t, n_n = s.static["bottom"].shape
@@ -271,7 +273,8 @@ class AssessmentReduction:
         n = 2 * n_t * n_n
         columns = {**_key_columns(keys, n), **{k: np.concatenate(v) for k, v in parts.items()}}
         columns["face"] = pd.array(columns["face"], dtype="str")
-        return {**out, "assessment": pd.DataFrame(columns, copy=False)}
+        return {**out, "assessment": pd.DataFrame(columns, copy=False),
+                "assessment_governing": governing_rows(keys, columns)}
 
     def _fdaf(self, factors: pd.DataFrame, moment: str, n_boot: int,
               seed: int) -> tuple[float, float]:
@@ -288,6 +291,46 @@ class AssessmentReduction:
             return value, np.nan
         boot = np.quantile(resamples(sample, n_boot, seed), q, axis=1)
         return value, float(_interval(boot, 0.95)[1])
+
+
+def governing_rows(keys: dict[str, Any], rows: dict[str, Any]) -> pd.DataFrame:
+    """The ``assessment_governing`` rows of a scenario: per traffic action its smallest
+    finite rating factor over every node, plane and face (the first such row of ``rows``),
+    where it is, and the smallest over the planes of :data:`AXES`.
+
+    Parameters
+    ----------
+    keys : dict
+        The scenario's key values.
+    rows : dict of array-likes
+        The scenario's ``assessment`` columns, in the table's row order.
+
+    Returns
+    -------
+    DataFrame
+        The scenario keys, ``action``, ``rf``, ``x``, ``y``, ``theta``, ``face``, ``rf_axes``,
+        ``theta_axes``, ``allowance_campaign``, ``rf_campaign_low``; an action without a
+        finite rating factor has no row.
+    """
+    theta = np.asarray(rows["theta"], float)
+    on_axes = np.isin(theta, AXES)
+    out = []
+    for action in ACTIONS:
+        v = np.asarray(rows[action], float)
+        finite = np.isfinite(v)
+        if not finite.any():
+            continue
+        best = int(np.argmin(np.where(finite, v, np.inf)))
+        axes = np.flatnonzero(on_axes & finite)
+        ax = axes[np.argmin(v[axes])] if axes.size else None
+        out.append({**keys, "action": action, "rf": v[best],
+                    "x": float(rows["x"][best]), "y": float(rows["y"][best]),
+                    "theta": float(theta[best]), "face": str(rows["face"][best]),
+                    "rf_axes": np.nan if ax is None else v[ax],
+                    "theta_axes": np.nan if ax is None else theta[ax],
+                    "allowance_campaign": float(rows["allowance_campaign"][best]),
+                    "rf_campaign_low": float(rows["rf_campaign_low"][best])})
+    return pd.DataFrame(out)
 
 
 MARGIN_CROSSINGS = 4
@@ -328,17 +371,17 @@ def _key_columns(keys: dict[str, Any], n: int) -> dict[str, pd.Series]:
     return {k: pd.Series([v]).repeat(n).reset_index(drop=True) for k, v in keys.items()}
 
 
-def reduction_for(st: Any, static_ids: list[str], n_crossings: int
-                  ) -> AssessmentReduction | None:
+def reduction_for(st: Any, static_ids: list[str], n_crossings: int,
+                  layers: dict[LayerSection, float]) -> AssessmentReduction | None:
     """The reduction of a store (:class:`~campaign.store.store.Store`) whose config has an
     ``assessment`` block, for a scenario of these statics and ``n_crossings`` crossings (else
-    None); the capacities of all its statics' bridges are computed at once."""
+    None); the capacities of its statics' bridges not among ``layers`` (kN m/m) are computed
+    at once."""
     meta = st.meta() if st.exists() else {}  # a worker without the store fails on its reads
     block = parse_assessment(meta.get("config", {}).get("assessment"))
     if block is None:
         return None
-    records = st.done_records()
-    bridges = {i: bridge_of(records[i]) for i in static_ids if i in records}
-    del records  # every job's record: only the statics' bridges are kept
+    bridges = {i: bridge_of(r) for i, r in done_records_of(st, static_ids).items()}
+    _LAYERS.update(layers)
     prepare_capacities(list(bridges.values()), block)
     return AssessmentReduction(block, bridges, n_crossings)

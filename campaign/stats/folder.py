@@ -50,7 +50,7 @@ Tap = Callable[[pa.Table], None]
 """Takes each row group written to a table, in the table's order (e.g.
 :meth:`campaign.stats.plane_stream.FactorEnvelope.add`)."""
 
-STATS_FORMAT = 5
+STATS_FORMAT = 6
 """Version of the ``stats/`` tables; a change recomputes them."""
 
 

@@ -2,9 +2,11 @@
 
 ``concreteproperties`` brings ``sectionproperties`` and, through it, numba: about 90 MB and two
 seconds of imports. A statistics worker (and later the report's figures, in the same worker
-processes) would carry them to the end for four numbers per bridge, so the capacities of all
-the layers a scenario needs are computed in one child Python process that exits at once: the
-worker's memory does not grow, and the child's stays below the workers' peak.
+processes) would carry them to the end for four numbers per bridge, so the capacities are
+computed in a child Python process that exits at once: the worker's memory does not grow, and
+the child's stays below the workers' peak. The statistics start one child for the depths the
+config names (:func:`config_layers`) before they look at the store, and hand its capacities to
+every worker; a worker starts its own only for a depth drawn at random.
 
 Run as ``python -m campaign.stats.layer_process``: JSON list of
 :class:`~campaign.physics.moments.capacity.LayerSection` fields on stdin, JSON list of capacities
@@ -20,9 +22,16 @@ import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from campaign.errors import ReportError
-from campaign.physics.moments.capacity import LayerSection, layer_moment
+from campaign.physics.moments.capacity import (
+    LayerSection,
+    layer_moment,
+    layer_problem,
+    layer_sections,
+)
+from campaign.physics.params import PlateParams
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 """The directory holding this ``campaign`` package (put first on the child's path)."""
@@ -37,19 +46,72 @@ def layer_moments(sections: Sequence[LayerSection]) -> list[float]:
     ReportError
         The child failed (its last line of error output).
     """
-    if not sections:
-        return []
-    env = {**os.environ,
-           "PYTHONPATH": os.pathsep.join(filter(None, (str(PACKAGE_ROOT),
-                                                      os.environ.get("PYTHONPATH"))))}
-    payload = json.dumps([dataclasses.asdict(s) for s in sections])
-    out = subprocess.run([sys.executable, "-m", "campaign.stats.layer_process"],
-                         input=payload, capture_output=True, text=True, env=env, check=False)
-    if out.returncode != 0:
-        last = (out.stderr.strip().splitlines() or ["no output"])[-1]
-        raise ReportError(f"assessment.capacity.reinforcement: the capacity could not be "
-                          f"computed ({last})")
-    return [float(v) for v in json.loads(out.stdout)]
+    values = PendingLayers(sections).result()
+    return [values[s] for s in sections]
+
+
+class PendingLayers:
+    """The capacities of ``sections`` being computed in a child process started at once; the
+    caller goes on with other work and takes them with :meth:`result`.
+
+    Parameters
+    ----------
+    sections : sequence of LayerSection
+    """
+
+    def __init__(self, sections: Sequence[LayerSection]):
+        self.sections = list(dict.fromkeys(sections))
+        self._child: subprocess.Popen | None = None
+        if not self.sections:
+            return
+        env = {**os.environ,
+               "PYTHONPATH": os.pathsep.join(filter(None, (str(PACKAGE_ROOT),
+                                                          os.environ.get("PYTHONPATH"))))}
+        self._child = subprocess.Popen(
+            [sys.executable, "-m", "campaign.stats.layer_process"], stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        self._payload = json.dumps([dataclasses.asdict(s) for s in self.sections])
+
+    def result(self) -> dict[LayerSection, float]:
+        """Each section's capacity (kN m/m), once the child has finished.
+
+        Raises
+        ------
+        ReportError
+            The child failed (its last line of error output).
+        """
+        if self._child is None:
+            return {}
+        out, err = self._child.communicate(self._payload)
+        if self._child.returncode != 0:
+            last = (err.strip().splitlines() or ["no output"])[-1]
+            raise ReportError(f"assessment.capacity.reinforcement: the capacity could not be "
+                              f"computed ({last})")
+        return dict(zip(self.sections, (float(v) for v in json.loads(out)), strict=True))
+
+    def cancel(self) -> None:
+        """Stop the child (its capacities are not needed)."""
+        if self._child is not None and self._child.poll() is None:
+            self._child.kill()
+            self._child.communicate()
+
+
+def config_layers(config: dict[str, Any]) -> PendingLayers:
+    """The layer capacities a config's ``assessment`` block asks for on the plate depths the
+    config names (its ``bridge.depth`` and a sweep of it), started in a child process; none for
+    given moments, a beam, or a block the capacities cannot take (the statistics name the
+    problem). A random depth's layers are computed where the statistics meet them."""
+    from campaign.config.assessment_block import parse_assessment
+
+    block = parse_assessment(config.get("assessment"))
+    bridge = config.get("bridge", {})
+    r = None if block is None else block.capacity.reinforcement
+    if r is None or bridge.get("type", "plate") != "plate":
+        return PendingLayers([])
+    swept = (config.get("grid") or {}).get("bridge.depth") or []
+    depths = [d for d in [bridge.get("depth", PlateParams().depth), *swept]
+              if isinstance(d, int | float) and layer_problem(r, d) is None]
+    return PendingLayers([s for d in depths for s in layer_sections(r, d).values()])
 
 
 def _main() -> None:

@@ -274,7 +274,8 @@ def _node_summary(keys: dict, grid: Cube, daf: dict[str, list[np.ndarray]],
     return concat_frames(out)
 
 
-def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams) -> dict[str, pd.DataFrame]:
+def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams,
+                    layers: dict | None = None) -> dict[str, pd.DataFrame]:
     """The statistics tables of one scenario (``critical`` excepted: it is per static job).
 
     Memory is bounded per scenario: the crossings are read a block at a time against their
@@ -286,19 +287,25 @@ def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams) -> dict[st
         Store directory (read only).
     sj : ScenarioJobs
     params : StatsParams
+    layers : dict, optional
+        Layer capacities already computed (kN m/m, by
+        :class:`~campaign.physics.moments.capacity.LayerSection`) for the assessment.
 
     Returns
     -------
     dict of DataFrame
-        ``factors``, ``summary``, ``node_summary``, ``design``, ``design_critical`` (plates) and
-        ``extremes``, with the columns of :class:`campaign.stats.stats_tables.StatsTables`.
+        ``factors``, ``summary``, ``node_summary``, ``design``, ``design_critical`` (plates),
+        ``extremes`` and the assessment's, with the columns of
+        :class:`campaign.stats.stats_tables.StatsTables`.
     """
-    return reduced_tables(root, sj, scenario_reductions(root, sj, params))
+    return reduced_tables(root, sj, scenario_reductions(root, sj, params, layers))
 
 
-def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Reductions:
+def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams,
+                        layers: dict | None = None) -> _Reductions:
     """What the tables keep of a scenario's crossings, or of a part of them
-    (:func:`split_scenario`), read a block at a time."""
+    (:func:`split_scenario`), read a block at a time (``layers``: as for
+    :func:`scenario_tables`)."""
     st = Store(root)
     if not st.exists():  # e.g. a Dask worker that cannot see the store
         raise ReportError(f"{st.root}: the store cannot be read (a Dask worker needs the store "
@@ -307,7 +314,8 @@ def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Re
     # the assessment's models (scipy, the capacity library) import where the statistics run
     from campaign.stats.assessment_stream import reduction_for
 
-    red.assessment = reduction_for(st, list(sj.static["job_id"]), sj.whole or len(sj.totals))
+    red.assessment = reduction_for(st, list(sj.static["job_id"]), sj.whole or len(sj.totals),
+                                   layers or {})
     with freed_pages_reused():  # the blocks reuse each other's pages
         for static, totals in sj.pairs():  # one static (shared) or one per crossing (its own)
             s_env = _cube(st, "envelopes", static)

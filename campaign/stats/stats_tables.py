@@ -30,6 +30,7 @@ from campaign.analysis.critical import critical_rows
 from campaign.analysis.cube import concat_frames, split_kinds
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT
 from campaign.columns import MATCH_KEYS, PLANE_MOMENTS, SCENARIO_KEYS, scenario_columns
+from campaign.physics.moments.capacity import LayerSection
 from campaign.processes import in_processes
 from campaign.stats.folder import (
     STATS_FORMAT,
@@ -40,6 +41,7 @@ from campaign.stats.folder import (
     read_stats_manifest,
     spool_tables,
 )
+from campaign.stats.layer_process import PendingLayers, config_layers
 from campaign.stats.plane_stream import FactorEnvelope, enveloped_factors
 from campaign.stats.scenario_stream import (
     ScenarioJobs,
@@ -80,9 +82,10 @@ class StatsTables:
     extremes : :func:`~campaign.analysis.extreme_values.extreme_value_table` per scenario:
     empirical,
         Gumbel and GEV 95th and 99th percentiles of the FDAF with bootstrap intervals.
-    assessment, assessment_crossings : rating factors per node, plane and face, and each
-        crossing's smallest margin (:mod:`campaign.stats.assessment_stream`; empty without an
-        ``assessment`` block).
+    assessment, assessment_crossings, assessment_governing : rating factors per node, plane
+        and face, each crossing's smallest margin, and per scenario and traffic action the
+        smallest rating factor and where it is (:mod:`campaign.stats.assessment_stream`; empty
+        without an ``assessment`` block).
     key : str
         Hash of the finished job ids and the parameters the tables were computed from.
     """
@@ -97,6 +100,7 @@ class StatsTables:
     key: str
     assessment: pd.DataFrame = field(default_factory=pd.DataFrame)
     assessment_crossings: pd.DataFrame = field(default_factory=pd.DataFrame)
+    assessment_governing: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def table_names() -> list[str]:
@@ -170,22 +174,34 @@ def _plan(scenarios: list[ScenarioJobs], workers: int) -> list[tuple[int, Scenar
 
 
 def _task(root: str, params: StatsParams, directory: str | None,
-          task: tuple[int, ScenarioJobs, bool]) -> Any:
+          layers: dict[LayerSection, float], task: tuple[int, ScenarioJobs, bool]) -> Any:
     """One task of :func:`_plan` (in a worker): a whole scenario's tables (as spooled files when
-    ``directory`` is given), or a part's reductions."""
+    ``directory`` is given), or a part's reductions; ``layers``: capacities (kN m/m) known."""
     _, sj, whole = task
     if not whole:
-        return scenario_reductions(root, sj, params)
-    tables = scenario_tables(root, sj, params)
+        return scenario_reductions(root, sj, params, layers)
+    tables = scenario_tables(root, sj, params, layers)
     return tables if directory is None else spool_tables(tables, directory)
 
 
 def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
-              spool: Path | None = None) -> Iterator[dict[str, Part]]:
+              spool: Path | None = None, layers: PendingLayers | None = None
+              ) -> Iterator[dict[str, Part]]:
     """The tables of each scenario, then the critical orientations of the static jobs (a
     scenario's tables as spooled files when ``spool`` is given and ``mapper`` runs the tasks).
     A scenario split into parts (:func:`_plan`) has its tables made here from its parts'
-    reductions, in order."""
+    reductions, in order. ``layers``: the config's layer capacities, started earlier (else
+    started here)."""
+    layers = layers or config_layers(st.meta().get("config", {}))
+    try:
+        yield from _scenario_results(st, params, mapper, spool, layers)
+    finally:
+        layers.cancel()  # an error or no jobs: the child's capacities are not needed
+
+
+def _scenario_results(st: Store, params: StatsParams, mapper: Mapper | None,
+                      spool: Path | None, layers: PendingLayers) -> Iterator[dict[str, Part]]:
+    """:func:`_computed`, the config's layer capacities under way."""
     jobs = st.jobs()
     if jobs.empty:
         return
@@ -193,7 +209,7 @@ def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
     scenarios = scenario_jobs(done)
     plan = _plan(scenarios, getattr(mapper, "workers", 1))
     directory = str(spool) if spool is not None and mapper is not None else None
-    task = partial(_task, str(st.root), params, directory)
+    task = partial(_task, str(st.root), params, directory, layers.result())
     n_parts = Counter(i for i, _, _ in plan)
     parts: dict[int, list] = {}
     for (i, _, whole), result in zip(plan, (mapper or _serial)(task, plan), strict=True):
@@ -212,14 +228,18 @@ def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
 def write_stats(
     store: Store | str | os.PathLike[str], params: StatsParams | None = None,
     mapper: Mapper | None = None, taps: dict[str, Tap] | None = None,
+    layers: PendingLayers | None = None,
 ) -> str:
     """Compute the statistics into ``<store>/stats/`` (see :func:`compute_stats`); their key.
-    ``taps``: table name -> callable given each row group written to it (:class:`TableSink`)."""
+    ``taps``: table name -> callable given each row group written to it (:class:`TableSink`);
+    ``layers``: the config's layer capacities, started earlier
+    (:func:`~campaign.stats.layer_process.config_layers`)."""
     st = _as_store(store)
     params = params or StatsParams()
+    layers = layers or config_layers(st.meta().get("config", {}))
     key = stats_key(st, **params.as_dict())
     with TableSink(table_names(), st.root / STATS_DIR, taps) as sink:
-        for tables in _computed(st, params, mapper, sink.spool):
+        for tables in _computed(st, params, mapper, sink.spool, layers):
             sink.add(tables)
         sink.commit(manifest_text(key, params.as_dict(), table_names()))
     return key
@@ -319,10 +339,17 @@ def _ensure(st: Store, mapper: Mapper | None, taps: dict[str, Tap] | None,
     computed."""
     chosen = chosen_params(st, **params)
     man = _manifest(st)
-    key = stats_key(st, **chosen.as_dict())
-    if man is not None and man.get("key") == key:
-        return key, False
-    return write_stats(st, chosen, mapper, taps), True
+    # no current tables: the capacities' child runs while the key looks at the store
+    stale = man is None or man.get("format") != STATS_FORMAT
+    layers = config_layers(st.meta().get("config", {})) if stale else None
+    try:
+        key = stats_key(st, **chosen.as_dict())
+        if man is not None and man.get("key") == key:
+            return key, False
+        return write_stats(st, chosen, mapper, taps, layers), True
+    finally:
+        if layers is not None:
+            layers.cancel()
 
 
 def load_stats(

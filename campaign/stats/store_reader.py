@@ -25,14 +25,21 @@ from campaign.columns import (
     scenario_columns,
 )
 from campaign.stats.lean_cubes import lean_cube
-from campaign.store.layout import STATS_DIR
+from campaign.store.layout import STATS_DIR, read_record
 from campaign.store.lean import LEAN
 from campaign.store.reading import read_parquet_checked, row_groups_checked
 from campaign.store.store import Store, open_store
 
-__all__ = ["LEAN", "STATS_DIR", "Store", "open_store", "read_cube", "read_jobs",
-           "read_parquet_checked",
+__all__ = ["LEAN", "STATS_DIR", "Store", "done_records_of", "open_store", "read_cube",
+           "read_jobs", "read_parquet_checked",
            "row_groups_checked", "value_columns"]
+
+
+def done_records_of(store: Store, job_ids: Sequence[str]) -> dict[str, dict]:
+    """The 'done' records of these jobs, by job id (the others left out): a few records
+    read, not the store's every record."""
+    records = {j: read_record(store.jobs_dir / f"{j}.json") for j in job_ids}
+    return {j: r for j, r in records.items() if r is not None and r.get("status") == "done"}
 
 
 def read_jobs(
