@@ -408,6 +408,9 @@ def report(
         check_options(code_factor, design_quantile, small_share)
     except CampaignError as exc:
         _fail(exc)
+    from campaign.stats.layer_process import cancel_prefetched, prefetch_layers
+
+    prefetch_layers(store)  # the assessment's capacities, beside the imports below
     from campaign.processes import stop_processes
     from campaign.report.html import run_report
     from campaign.stats.backends import stats_on
@@ -422,6 +425,7 @@ def report(
     except CampaignError as exc:
         _fail(exc)
     finally:
+        cancel_prefetched()
         stop_processes()
     typer.echo(text)
 

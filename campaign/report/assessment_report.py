@@ -10,18 +10,21 @@ governing rating factor), the rows of the governing scenario from ``stats/assess
 
 from __future__ import annotations
 
-import io
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
+from matplotlib.figure import Figure
 
 from campaign.analysis.rating import exceedance, factor_set
 from campaign.columns import scenario_columns
 from campaign.config.assessment_block import AssessmentConfig
 from campaign.report import page
 from campaign.report.findings import scenario_label
+from campaign.report.groups import ReportFigure
 
 ACTIONS = {"rf_code": "code allowance", "rf_campaign": "campaign FDAF",
            "rf_total": "characteristic total"}
@@ -56,22 +59,15 @@ def scenario_rows(path: Path, keys: dict) -> pd.DataFrame:
     return pd.concat(parts, ignore_index=True)
 
 
-def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    return buf.getvalue()
+MAP_FIGURE, THETA_FIGURE = "assessment_rf_map.png", "assessment_rf_theta.png"
+"""The section's two figures (drawn with the report's, embedded in the section)."""
 
 
-def _figures(rows: pd.DataFrame, where: pd.Series) -> list[str]:
-    """The map of the smallest RF (campaign) over theta and faces at every node, and the RF of
-    each action against theta at the governing node and face."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    low = rows.groupby(["x", "y"], sort=True)["rf_campaign"].min().reset_index()
-    fig, ax = plt.subplots(figsize=(5.6, 4.4))
+def draw_rf_map(low: pd.DataFrame, where: dict) -> Figure:
+    """The smallest RF (campaign FDAF) over theta and faces at every node (``low``: ``x``,
+    ``y``, ``rf_campaign``), the governing node (``where``: ``x``, ``y``) starred."""
+    fig = Figure(figsize=(5.6, 4.4), layout="constrained")
+    ax = fig.subplots()
     xs, ys = np.unique(low["x"]), np.unique(low["y"])
     grid = low.pivot(index="y", columns="x", values="rf_campaign").reindex(index=ys, columns=xs)
     top = float(np.nanpercentile(grid.to_numpy(), 90)) if np.isfinite(grid.to_numpy()).any() \
@@ -82,11 +78,14 @@ def _figures(rows: pd.DataFrame, where: pd.Series) -> list[str]:
     ax.set(xlabel="x (m)", ylabel="y (m)", aspect="equal",
            title="smallest RF over θ and faces (campaign FDAF)")
     fig.colorbar(mesh, ax=ax, label="RF (-)")
-    first = _png(fig)
-    plt.close(fig)
-    at = rows[(rows["x"] == where["x"]) & (rows["y"] == where["y"])
-              & (rows["face"] == where["face"])].sort_values("theta")
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    return fig
+
+
+def draw_rf_theta(at: pd.DataFrame, where: dict) -> Figure:
+    """The RF of each traffic action against theta (``at``: ``theta`` and the action columns)
+    at the governing node and face (``where``: ``x``, ``y``, ``face``)."""
+    fig = Figure(figsize=(6.4, 3.6), layout="constrained")
+    ax = fig.subplots()
     for col, label in ACTIONS.items():
         ax.plot(at["theta"], at[col], label=label)
     ax.axhline(1.0, color="k", lw=0.8, ls=":")
@@ -96,14 +95,46 @@ def _figures(rows: pd.DataFrame, where: pd.Series) -> list[str]:
     ax.set(xlabel="θ (degrees)", ylabel="RF (-)", xlim=(0, 180),
            title=f"RF against θ at ({where['x']:g}, {where['y']:g}) m, {where['face']} face")
     ax.legend()
-    second = _png(fig)
-    plt.close(fig)
-    return [page.figure(first, "map of the smallest rating factor", "Smallest rating factor "
-                        "(campaign FDAF) over every plane and both faces at each node; the star "
-                        "marks the governing node."),
-            page.figure(second, "rating factor against theta", "Rating factor against the "
-                        "plane orientation θ at the governing node and face, for the three "
-                        "traffic actions (cf. the study's Figure 13(b)).")]
+    return fig
+
+
+def _figures(rows: pd.DataFrame, where: pd.Series) -> tuple[ReportFigure, ...]:
+    """The map of the smallest RF (campaign FDAF) over theta and faces at every node, and the RF
+    of each action against theta at the governing node and face, as recipes."""
+    low = rows.groupby(["x", "y"], sort=True)["rf_campaign"].min().reset_index()
+    at = rows[(rows["x"] == where["x"]) & (rows["y"] == where["y"])
+              & (rows["face"] == where["face"])].sort_values("theta")
+    spot = {k: where[k] for k in ("x", "y", "face")}
+    return (
+        ReportFigure(MAP_FIGURE, "Smallest rating factor (campaign FDAF) over every plane and "
+                     "both faces at each node; the star marks the governing node.",
+                     partial(draw_rf_map, low, spot)),
+        ReportFigure(THETA_FIGURE, "Rating factor against the plane orientation θ at the "
+                     "governing node and face, for the three traffic actions (cf. the study's "
+                     "Figure 13(b)).", partial(draw_rf_theta, at[["theta", *ACTIONS]], spot)))
+
+
+@dataclass(frozen=True)
+class AssessmentSection:
+    """The section: its text and tables around two figures drawn with the report's.
+
+    Attributes
+    ----------
+    before, after : str
+        HTML before and after the figures.
+    figures : tuple of ReportFigure
+    """
+
+    before: str
+    after: str
+    figures: tuple[ReportFigure, ...]
+
+    def html(self, pngs: dict[str, bytes]) -> str:
+        """The section's HTML with the figures' PNGs (by name)."""
+        alt = {MAP_FIGURE: "map of the smallest rating factor",
+               THETA_FIGURE: "rating factor against theta"}
+        return self.before + "".join(page.figure(pngs[f.name], alt[f.name], f.caption)
+                                     for f in self.figures) + self.after
 
 
 def _sentence(g: pd.DataFrame, block: AssessmentConfig) -> str:
@@ -178,8 +209,9 @@ def _probability(crossings: pd.DataFrame, keys: list[str], block: AssessmentConf
     return page.table(head, rows, [False] + [True] * 9), text
 
 
-def assessment_section(stats_dir: Path, block: AssessmentConfig) -> str | None:
-    """The section's HTML, or None when the statistics hold no assessment rows."""
+def assessment_section(stats_dir: Path, block: AssessmentConfig) -> AssessmentSection | None:
+    """The section (its figures still to draw), or None when the statistics hold no
+    assessment rows."""
     path, cpath = stats_dir / "assessment.parquet", stats_dir / "assessment_crossings.parquet"
     gpath = stats_dir / "assessment_governing.parquet"
     if not gpath.is_file() or pq.ParquetFile(gpath).metadata.num_rows == 0:
@@ -219,4 +251,4 @@ def assessment_section(stats_dir: Path, block: AssessmentConfig) -> str | None:
             prob = "".join(page.paragraph(t) for t in text) + ptable
     lead = page.paragraph(_overall(gov, keys, block))
     per = page.details("The governing result of each scenario", "".join(parts))
-    return lead + per + table + note + "".join(figs) + prob
+    return AssessmentSection(lead + per + table + note, prob, figs)

@@ -26,7 +26,7 @@ from campaign.report.assessment_report import assessment_section
 from campaign.report.deck_outline import scenario_deck
 from campaign.report.extreme_figures import EXTREMES_CSV, extremes_table
 from campaign.report.findings import findings_sentences, findings_table, format_findings
-from campaign.report.groups import FigureContext, figure_groups
+from campaign.report.groups import FigureContext, ReportFigure, figure_groups
 from campaign.report.lean_note import lean_sentence
 from campaign.report.methods import axle_positions
 from campaign.report.options import CODE_FACTOR, SMALL_SHARE, check_options
@@ -126,16 +126,18 @@ def _html(st: Store, stats: StatsTables, figs: list, tables: dict, opts: dict) -
     return page.page(f"Campaign '{meta.get('name')}'", lead, parts)
 
 
-def _write_figures(out: Path, ctx: FigureContext, jobs: int) -> list:
-    """Draw and write every PNG (on ``jobs`` processes); the groups as (question, [(name,
-    caption, png)])."""
+def _write_figures(out: Path, ctx: FigureContext, jobs: int,
+                   extra: Sequence[ReportFigure] = ()) -> tuple[list, dict[str, bytes]]:
+    """Draw and write every PNG (on ``jobs`` processes), with the ``extra`` figures of other
+    sections; the groups as (question, [(name, caption, png)]), and every PNG by name."""
     groups = figure_groups(ctx)
-    figures = [f for g in groups for f in g.figures]
+    figures = [f for g in groups for f in g.figures] + list(extra)
     pngs = {}
     for f, png in zip(figures, render_all((f.draw for f in figures), jobs), strict=True):
         atomic_write_bytes(out / f.name, png)
         pngs[f.name] = png
-    return [(g.question, [(f.name, f.caption, pngs[f.name]) for f in g.figures]) for g in groups]
+    return ([(g.question, [(f.name, f.caption, pngs[f.name]) for f in g.figures])
+             for g in groups], pngs)
 
 
 def _csv(frame: pd.DataFrame) -> bytes:
@@ -247,13 +249,15 @@ def _write_report(st: Store, store_path: str | os.PathLike[str],
     from campaign.config.assessment_block import parse_assessment  # the config's models: on use
 
     block = parse_assessment(st.meta().get("config", {}).get("assessment"))
-    if assessment and block is not None:
-        opts["assessment"] = assessment_section(st.root / STATS_DIR, block)
+    section = assessment_section(st.root / STATS_DIR, block) \
+        if assessment and block is not None else None
     ctx = replace(_context(st, stats, opts), findings=findings, chosen=chosen)
     give_back()  # what the statistics and tables freed, before the figures (the peak)
-    figs = _write_figures(out, ctx, jobs)
+    figs, pngs = _write_figures(out, ctx, jobs, section.figures if section else ())
+    if section is not None:
+        opts["assessment"] = section.html(pngs)
     atomic_write_bytes(out / "report.html", _html(st, stats, figs, tables, opts).encode("utf-8"))
-    n_figs = sum(len(items) for _, items in figs)
+    n_figs = len(pngs)
     return (f"{format_findings(findings)}\n\n" + "\n".join(tables["sentences"]) +
             f"\n{opts['faults']}\n\nwrote {out / 'report.html'}, summary.csv, findings.csv, "
             + (f"{EXTREMES_CSV}, " if not tables["extremes"].empty else "")

@@ -32,6 +32,7 @@ from campaign.physics.moments.capacity import (
     layer_sections,
 )
 from campaign.physics.params import PlateParams
+from campaign.store.layout import META
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 """The directory holding this ``campaign`` package (put first on the child's path)."""
@@ -96,11 +97,40 @@ class PendingLayers:
             self._child.communicate()
 
 
+_PREFETCHED: dict[str, PendingLayers] = {}
+"""Children started by :func:`prefetch_layers`, by their config's JSON text."""
+
+
+def prefetch_layers(store: str | os.PathLike[str]) -> None:
+    """Start the layer capacities of a store's config (:func:`config_layers`) now, for the
+    statistics to take later: a command calls it before its own imports, which then run beside
+    the child. Nothing for a store whose config cannot be read (the command says why)."""
+    try:
+        config = json.loads((Path(store) / META).read_text(encoding="utf-8"))["config"]
+        pending = _started(config)
+    except (OSError, ValueError, KeyError, TypeError):
+        return
+    _PREFETCHED[json.dumps(config, sort_keys=True)] = pending
+
+
+def cancel_prefetched() -> None:
+    """Stop the children of :func:`prefetch_layers` the statistics did not take."""
+    while _PREFETCHED:
+        _PREFETCHED.popitem()[1].cancel()
+
+
 def config_layers(config: dict[str, Any]) -> PendingLayers:
     """The layer capacities a config's ``assessment`` block asks for on the plate depths the
-    config names (its ``bridge.depth`` and a sweep of it), started in a child process; none for
-    given moments, a beam, or a block the capacities cannot take (the statistics name the
-    problem). A random depth's layers are computed where the statistics meet them."""
+    config names (its ``bridge.depth`` and a sweep of it), computed in a child process (the one
+    :func:`prefetch_layers` started, if any); none for given moments, a beam, or a block the
+    capacities cannot take (the statistics name the problem). A random depth's layers are
+    computed where the statistics meet them."""
+    pending = _PREFETCHED.pop(json.dumps(config, sort_keys=True), None)
+    return pending if pending is not None else _started(config)
+
+
+def _started(config: dict[str, Any]) -> PendingLayers:
+    """:func:`config_layers`'s child, started now."""
     from campaign.config.assessment_block import parse_assessment
 
     block = parse_assessment(config.get("assessment"))
