@@ -127,8 +127,10 @@ INSERTION_KEEP = 16
 passes a row, contiguous); beyond it, it partitions (whose cost does not grow with ``keep``)."""
 
 
-def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int) -> np.ndarray:
-    """The ``keep`` largest values of every column of ``kept`` and ``rows`` together.
+def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int, sign: float = 1.0,
+                 dtype: np.dtype | type | None = None) -> np.ndarray:
+    """The ``keep`` largest values of every column of ``kept`` and ``sign`` x ``rows``
+    together (in ``dtype``), without a copy of the whole block of rows.
 
     Parameters
     ----------
@@ -138,6 +140,11 @@ def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int) -> np.nda
         Further values (finite), one row per crossing.
     keep : int
         How many to keep, >= 1.
+    sign : float
+        +1 or -1: the values are ``rows`` or their negatives.
+    dtype : dtype, optional
+        The kept values' type (default: ``kept``'s, else ``rows``'); rows are cast, then
+        negated, one at a time.
 
     Returns
     -------
@@ -146,11 +153,14 @@ def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int) -> np.nda
         ``keep`` rows have been seen with ``keep <= INSERTION_KEEP``, in no order otherwise
         (the same values either way).
     """
-    both_small = kept is None or len(kept) < keep
-    if keep > INSERTION_KEEP or both_small:
-        both = rows if kept is None else np.concatenate([kept, rows])
+    dtype = np.dtype(dtype or (kept.dtype if kept is not None else rows.dtype))
+    if keep > INSERTION_KEEP or kept is None or len(kept) < keep:
+        block = rows.astype(dtype)
+        if sign < 0:
+            np.negative(block, out=block)
+        both = block if kept is None else np.concatenate([kept, block])
         if len(both) <= keep:
-            return both.copy()
+            return both
         if keep > INSERTION_KEEP:  # a copy: a slice would keep the whole block alive
             return np.partition(both, len(both) - keep, axis=0)[-keep:].copy()
         return np.sort(both, axis=0)[::-1][:keep].copy()
@@ -158,6 +168,8 @@ def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int) -> np.nda
     carry, high = np.empty_like(out[0]), np.empty_like(out[0])
     for row in rows:  # insertion into the decreasing columns: what falls out is carried down
         carry[...] = row
+        if sign < 0:
+            np.negative(carry, out=carry)
         for k in range(keep):
             np.maximum(out[k], carry, out=high)
             np.minimum(out[k], carry, out=carry)

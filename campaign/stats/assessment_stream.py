@@ -125,29 +125,37 @@ def _order(x_from: np.ndarray, y_from: np.ndarray, x_to: np.ndarray, y_to: np.nd
 
 
 class _Static:
-    """What the reduction needs of one static: the permanent moments and the capacity on
-    every plane in each face's sense, and the static traffic moments."""
+    """What the reduction needs of one static: the reserve m_n* - m_G on every plane in each
+    face's sense while the crossings are reduced; the permanent, capacity and static traffic
+    moments again when the tables are made (:meth:`moments`), so that the blocks of crossings
+    are reduced beside one (planes, nodes) array per face."""
 
     def __init__(self, block: AssessmentConfig, bridge: Any, static: Cube, planes: bool):
-        text = block.model_dump_json()
+        self.block, self.bridge = block, bridge
         self.planes, self.x, self.y = planes, static.x, static.y
         self.theta = static.theta if planes else np.array([0.0])
-        perm = _permanent(bridge, text)
-        idx = _order(perm.x, perm.y, static.x, static.y)
-        caps = layer_capacities(bridge, block)
-        self.dead, self.surf, self.cap, self.static = {}, {}, {}, {}
+        self._static = {face: static.values[COLUMNS[face][0 if planes else 1]][0]
+                        for face in FACES}  # views of the static cube's (T, N) values
+        self.reserve = {}
         for face in FACES:
-            sign = FACE_SIGN[face]
-            for name, group in (("dead", perm.dead), ("surf", perm.surfacing)):
-                mn, _ = plane_moments(*(group[k][idx] for k in ("mx", "my", "mxy")),
-                                      self.theta)
-                getattr(self, name)[face] = sign * mn  # (T, N)
-            self.cap[face] = plane_capacity(caps[f"mx_{face}"], caps[f"my_{face}"],
-                                            self.theta)[:, None]
-            col = COLUMNS[face][0 if planes else 1]
-            self.static[face] = sign * static.values[col][0]
-        self.perm = {face: self.dead[face] + self.surf[face] for face in FACES}
-        self.reserve = {face: self.cap[face] - self.perm[face] for face in FACES}
+            m = self.moments(face)
+            self.reserve[face] = m["cap"] - m["perm"]
+
+    def moments(self, face: str) -> dict[str, np.ndarray]:
+        """In the face's sense (kN m/m): ``dead``, ``surf`` and ``perm`` (T, N), ``cap``
+        (T, 1) and ``static`` (T, N), the static's traffic moments."""
+        sign = FACE_SIGN[face]
+        perm = _permanent(self.bridge, self.block.model_dump_json())
+        idx = _order(perm.x, perm.y, self.x, self.y)
+        out = {}
+        for name, group in (("dead", perm.dead), ("surf", perm.surfacing)):
+            mn, _ = plane_moments(*(group[k][idx] for k in ("mx", "my", "mxy")), self.theta)
+            out[name] = sign * mn
+        caps = layer_capacities(self.bridge, self.block)
+        out["cap"] = plane_capacity(caps[f"mx_{face}"], caps[f"my_{face}"], self.theta)[:, None]
+        out["perm"] = out["dead"] + out["surf"]
+        out["static"] = sign * self._static[face]
+        return out
 
 
 class AssessmentReduction:
@@ -196,10 +204,8 @@ class AssessmentReduction:
             values = cube.values[COLUMNS[face][0 if planes else 1]]
             sign = FACE_SIGN[face]
             if self.shared is not None:
-                # the stored moments are float32: their float32 copy is exact, half the size
-                top = values.astype(np.float32)
-                self._fold_top(face, top if sign > 0 else np.negative(top, out=top))
-                del top
+                # the stored moments are float32: kept as float32, exact and half the size
+                self._fold_top(face, values, sign, np.float32)
             low, arg = _smallest_margins(s.reserve[face], values, sign)
             better = low < best
             ti, ni = np.unravel_index(arg, values.shape[1:])
@@ -212,9 +218,11 @@ class AssessmentReduction:
             "margin": best, "x": where[:, 0], "y": where[:, 1], "theta": where[:, 2],
             "face": np.array(FACES)[face_of]}))
 
-    def _fold_top(self, face: str, total: np.ndarray) -> None:
-        """Keep the ``keep`` largest total moments of every node and plane."""
-        self.top[face] = fold_largest(self.top.get(face), total, self.keep)
+    def _fold_top(self, face: str, total: np.ndarray, sign: float = 1.0,
+                  dtype: type | None = None) -> None:
+        """Keep the ``keep`` largest of ``sign`` x the total moments of every node and plane
+        (:func:`~campaign.analysis.rating.fold_largest`)."""
+        self.top[face] = fold_largest(self.top.get(face), total, self.keep, sign, dtype)
 
     def extend(self, later: AssessmentReduction) -> None:
         """Take the reductions of the crossings that follow (a scenario's next part)."""
@@ -244,18 +252,19 @@ class AssessmentReduction:
             return {**out, "assessment": None, "assessment_governing": None}
         f = factor_set(self.block.factors)
         kind = "plane" if s.planes else "beam"
-        n_t, n_n = s.static["bottom"].shape
+        n_t, n_n = s.theta.size, s.x.size
         parts: dict[str, list[np.ndarray]] = {}
         for face in FACES:
             fdaf = self._fdaf(factors, FAMILY[kind][face], n_boot, seed)
-            dead, surf, static = s.dead[face], s.surf[face], s.static[face]
+            m = s.moments(face)
+            dead, surf, static = m["dead"], m["surf"], m["static"]
             design = design_permanent(dead, surf, f)
             char = self.characteristic(face)
-            cap = np.broadcast_to(s.cap[face], static.shape)
+            cap = np.broadcast_to(m["cap"], static.shape)
             rows = {"x": np.tile(s.x, n_t), "y": np.tile(s.y, n_t),
                     "theta": np.repeat(s.theta, n_n).astype(np.int16),
                     "face": np.full(n_t * n_n, face, dtype=object),
-                    "m_dead": dead, "m_surfacing": surf, "m_permanent": s.perm[face],
+                    "m_dead": dead, "m_surfacing": surf, "m_permanent": m["perm"],
                     "m_permanent_design": design, "m_traffic_static": static,
                     "gamma_traffic": np.full(n_t * n_n, f.traffic),
                     "allowance_code": np.full(n_t * n_n, self.block.code_factor),

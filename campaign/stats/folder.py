@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import os
+import pickle
 import shutil
 import uuid
 from collections.abc import Callable, Iterable, Iterator
@@ -131,6 +132,23 @@ def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[s
         del frame
         give_back()
     return out
+
+
+def spool_object(obj: Any, directory: str | os.PathLike[str]) -> Path:
+    """Pickle a worker's partial result (a part of a scenario's reductions) into a sink's
+    spool directory, for another task to take (:func:`take_spooled`); its file."""
+    path = Path(directory) / f"{uuid.uuid4().hex}.part.pickle"
+    with open(path, "wb") as fh:
+        pickle.dump(obj, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    return path
+
+
+def take_spooled(path: Path) -> Any:
+    """What :func:`spool_object` wrote (the file is removed)."""
+    with open(path, "rb") as fh:
+        obj = pickle.load(fh)  # noqa: S301 - written by this computation's own workers
+    path.unlink()
+    return obj
 
 
 class TableSink:

@@ -39,7 +39,9 @@ from campaign.stats.folder import (
     Tap,
     manifest_text,
     read_stats_manifest,
+    spool_object,
     spool_tables,
+    take_spooled,
 )
 from campaign.stats.layer_process import PendingLayers, config_layers
 from campaign.stats.plane_stream import FactorEnvelope, enveloped_factors
@@ -179,9 +181,28 @@ def _task(root: str, params: StatsParams, directory: str | None,
     ``directory`` is given), or a part's reductions; ``layers``: capacities (kN m/m) known."""
     _, sj, whole = task
     if not whole:
-        return scenario_reductions(root, sj, params, layers)
+        red = scenario_reductions(root, sj, params, layers)
+        return red if directory is None else spool_object(red, directory)
     tables = scenario_tables(root, sj, params, layers)
     return tables if directory is None else spool_tables(tables, directory)
+
+
+def _merged(parts: list) -> Any:
+    """The first part's reductions extended by the others, in order (each a reduction or its
+    spooled file, taken one at a time)."""
+    take = lambda p: take_spooled(p) if isinstance(p, Path) else p  # noqa: E731
+    first = take(parts[0])
+    for later in parts[1:]:
+        first.extend(take(later))
+    return first
+
+
+def _finish_task(root: str, directory: str, item: tuple[ScenarioJobs, list[Path]]
+                 ) -> dict[str, Path]:
+    """The tables of a split scenario from its parts' spooled reductions (in a worker, so that
+    the report's process never holds a scenario's tables), as spooled files."""
+    sj, parts = item
+    return spool_tables(reduced_tables(root, sj, _merged(parts)), directory)
 
 
 def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
@@ -212,16 +233,18 @@ def _scenario_results(st: Store, params: StatsParams, mapper: Mapper | None,
     task = partial(_task, str(st.root), params, directory, layers.result())
     n_parts = Counter(i for i, _, _ in plan)
     parts: dict[int, list] = {}
+    split: list[tuple[ScenarioJobs, list[Path]]] = []  # spooled parts, finished by a task
     for (i, _, whole), result in zip(plan, (mapper or _serial)(task, plan), strict=True):
         if whole:
             yield result
             continue
         parts.setdefault(i, []).append(result)
-        if len(parts[i]) == n_parts[i]:
-            first, *rest = parts.pop(i)
-            for later in rest:
-                first.extend(later)
-            yield reduced_tables(str(st.root), scenarios[i], first)
+        if len(parts[i]) == n_parts[i] and directory is not None:
+            split.append((scenarios[i], parts.pop(i)))
+        elif len(parts[i]) == n_parts[i]:
+            yield reduced_tables(str(st.root), scenarios[i], _merged(parts.pop(i)))
+    if split:  # the split scenarios are the last ones: their order is kept
+        yield from mapper(partial(_finish_task, str(st.root), directory), split)
     yield {"critical": static_critical(st, split_kinds(done)[0])}
 
 
