@@ -39,14 +39,34 @@ root_seed: 7
 """
 
 
+ONE_SPAN_DIGESTS = {
+    "Haswell": "d6d793ed5cfcb8d273c93925f4fb2bd3a52cd5086469b3bd0bc169ebf1b8ef66",
+}
+"""SHA-256 of the 9 m deck's envelopes (below) by OpenBLAS kernel family, at one BLAS thread
+(as campaign jobs run): the code before continuous and skew decks existed (commit aec2086) gives
+the same digest with numpy 2.4.6 and scipy 1.17.1. Other kernels sum in another order."""
+
+
 def test_one_span_square_deck_bit_for_bit() -> None:
     # the 9 m deck's static and crossing envelopes, hashed, equal those of the code before
-    # continuous and skew decks existed (recorded on x86_64 with the compiled kernels; the
-    # bits of a BLAS product may differ on another machine)
+    # continuous and skew decks existed, on the BLAS kernels they were recorded with
+    from threadpoolctl import threadpool_info, threadpool_limits
+
     from campaign.physics.compiled import kernels
 
-    if platform.machine() != "x86_64" or not kernels.enabled():
-        pytest.skip("hash recorded on x86_64 with the compiled kernels")
+    arch = next((i.get("architecture") for i in threadpool_info()
+                 if i.get("internal_api") == "openblas"), None)
+    if platform.machine() != "x86_64" or not kernels.enabled() or arch not in ONE_SPAN_DIGESTS:
+        pytest.skip(f"digest recorded on x86_64 OpenBLAS {sorted(ONE_SPAN_DIGESTS)} kernels "
+                    f"with the compiled kernels (here: {arch})")
+    with threadpool_limits(1):
+        digest = _one_span_digest()
+    assert digest == ONE_SPAN_DIGESTS[arch]
+
+
+def _one_span_digest() -> str:
+    """SHA-256 of the 9 x 9 element deck's static and crossing envelopes (study truck, path 0,
+    20 m/s, road seed 3)."""
     model = engine.build_model(PlateParams(n_x=9, n_y=9), "truck",
                                SolverParams(dt=0.004, theta_step_deg=10))
     digest = hashlib.sha256()
@@ -60,8 +80,7 @@ def test_one_span_square_deck_bit_for_bit() -> None:
     for k in ("mx", "my", "mxy"):
         for a in total.extremes[k]:
             digest.update(np.ascontiguousarray(a).tobytes())
-    assert digest.hexdigest() == ("c4403291e49b4f468899cdf2616864205a5a08a4d741a71cf7ea5a8e83"
-                                  "ba5511")
+    return digest.hexdigest()
 
 
 def test_continuous_plate_modal_and_uncoupled_agree() -> None:

@@ -33,7 +33,14 @@ from campaign.physics.road.profiles import (
 
 
 def track_mixing(model: str, freq: np.ndarray, track_y: np.ndarray) -> np.ndarray:
-    """H (n_lines, K, K) with H H^T = G(n), G_jk = gamma(n, |y_j - y_k|) (module docstring)."""
+    """H (n_lines, K, K) with H H^T = G(n), G_jk = gamma(n, |y_j - y_k|) (module docstring).
+
+    Identical tracks (G all ones, rank one) take the exact root ones / sqrt(K): an
+    eigendecomposition would leave round-off eigenvalues whose roots (about 1e-8) add noise of
+    the other tracks' phases to each track."""
+    if model == "identical":
+        n = track_y.size
+        return np.full((freq.size, n, n), 1.0 / np.sqrt(n))
     gap = np.abs(track_y[:, None] - track_y[None, :])
     g = np.ones((freq.size, *gap.shape))
     for j, k in zip(*np.nonzero(gap > 0.0), strict=True):  # the pairs of tracks
