@@ -64,6 +64,7 @@ class BridgeSystem:
     output_modes: np.ndarray
     _lines: dict = field(default_factory=dict)
     _mode_lines: dict = field(default_factory=dict)
+    _operators: dict = field(default_factory=dict)
 
     def k_solve(self, rhs: np.ndarray) -> np.ndarray:
         """Static solve K X = rhs."""
@@ -73,6 +74,21 @@ class BridgeSystem:
         """Static line influence for loads along the lines y = ys (memoised per ys)."""
         own = self.load_outputs if hasattr(self.bridge, "moment_load_matrix") else None
         return self._line_table(self._lines, ys, self.output, self.k_solve, own)
+
+    def output_rows(self, ys: np.ndarray) -> np.ndarray:
+        """The rows of the outputs' operator on [line basis weights | modal coordinates]
+        (n_basis + n_m, n_out), contiguous, for loads along the lines y = ys (memoised per ys).
+
+        Row b is the outputs per unit weight b: the static line influence of
+        :meth:`lines` at one basis point (output units per N), then ``output_modes`` of one
+        mode (output units per unit modal coordinate). Outputs = rows^T @ [weights; modal].
+        """
+        key = tuple(np.round(np.asarray(ys, dtype=float), 9))
+        if key not in self._operators:
+            values = self.lines(ys).values
+            self._operators[key] = np.ascontiguousarray(np.concatenate(
+                [values.reshape(values.shape[0], -1), self.output_modes], axis=1).T)
+        return self._operators[key]
 
     def load_outputs(self, x: np.ndarray, y: np.ndarray) -> np.ndarray | None:
         """The loads' own part of the outputs (n_out, n_points) per unit load at (x, y), or None.

@@ -110,21 +110,53 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
     # static - beta d/dt static + (q - q_static + beta d/dt q_static) Phi^T: the time derivative
     # acts on the load weights (n_basis, n_s) and the modal coordinates (n_s, n_m), not on the
-    # outputs, and one product with [influence values | output modes] forms the outputs.
+    # outputs, and the rows of [influence values | output modes] times them form the outputs
+    # (:func:`_sparse_rows_product`).
     beta = system.beta
     weights = lines.weights(x, np.searchsorted(ys, y), force)
     weights -= beta * np.gradient(weights, dt, axis=1)
     modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
-    operator = np.concatenate(
-        [lines.values.reshape(lines.values.shape[0], -1), system.output_modes], axis=1)
     # after the last step a load weight touches (the free vibration) only the modes act
     loaded = np.flatnonzero(np.any(weights != 0.0, axis=0))
     n_loaded = int(loaded[-1]) + 1 if loaded.size else 0
-    out = np.empty((operator.shape[0], weights.shape[1]))
-    np.matmul(operator, np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
-              out=out[:, :n_loaded])
+    out = np.empty((system.output_modes.shape[0], weights.shape[1]))
+    _sparse_rows_product(system.output_rows(ys),
+                         np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
+                         out[:, :n_loaded])
     np.matmul(system.output_modes, modal[n_loaded:].T, out=out[:, n_loaded:])
     return out.T
+
+
+BLOCK_STEPS = 64
+"""Steps (columns) of a block of :func:`_sparse_rows_product`; the last block takes the
+remainder (up to twice as many)."""
+
+
+def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
+    """out = rows^T @ weights, by blocks of consecutive steps, each over its nonzero weights.
+
+    A wheel touches the four basis points of one element per step, so in a block of a few
+    steps most rows of ``weights`` are zero: each block's product takes the rows with a nonzero
+    weight in the block, in their order, i.e. the terms of the dense product without its zero
+    terms. The blocks start at multiples of ``BLOCK_STEPS`` and are as wide, so the BLAS
+    product runs the same kernel on the same column tiles as the dense one; where the dense
+    product forms each output in one sum over its rows (fewer rows than the BLAS's depth
+    block, as on the study's deck), the two give the same bits.
+
+    Parameters
+    ----------
+    rows : ndarray (n_k, n_out)
+        Outputs per unit weight, contiguous rows (:meth:`BridgeSystem.output_rows`).
+    weights : ndarray (n_k, n_s)
+        Load basis weights and modal coordinates of every step.
+    out : ndarray (n_out, n_s)
+        Written with the outputs of every step.
+    """
+    n_s = weights.shape[1]
+    edges = [*range(0, BLOCK_STEPS * max(n_s // BLOCK_STEPS, 1), BLOCK_STEPS), n_s]
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        keep = np.flatnonzero(np.any(weights[:, a:b] != 0.0, axis=1))
+        np.matmul(rows[keep].T, weights[keep, a:b], out=out[:, a:b])
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
