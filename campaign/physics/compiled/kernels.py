@@ -207,14 +207,44 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     k_last, c_last : ndarray (n, n)
         Stiffness and damping of the last step (those of the free vibration that follows).
     """
-    n_m = omega.shape[0]
-    if not (np.array_equal(m[:n_m, :n_m], np.eye(n_m)) and not m[:n_m, n_m:].any()
-            and not m[n_m:, :n_m].any()):
-        raise ValueError("coupled_newmark needs a mass matrix that is the identity on the modes")
+    _check_modal_mass(m, omega.shape[0])
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
     return _steps().coupled_newmark(*arrays, float(speed), *vectors, float(a0), float(a1))
+
+
+def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
+                             ct: np.ndarray, e: np.ndarray, omega: np.ndarray,
+                             zeta: np.ndarray, k_v: np.ndarray, c_v: np.ndarray, speed: float,
+                             f: np.ndarray, x0: np.ndarray, v0: np.ndarray, a0: float,
+                             a1: float
+                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`coupled_newmark` (same arguments and results, to round-off) without forming the
+    modal blocks: each step's work grows with n_m k^2, not n_m^3 (k wheels on the bridge).
+
+    The modal blocks are diagonal plus one rank-one term per wheel on the bridge,
+    A = diag(w^2 + a1 2 zeta w + a0) + sum_w phi_w h_w^T, so the Schur complement is
+    S = A - B D^-1 C = diag + P (I - G H) Q^T with P = [phi_w], Q = [h_w] (n_m, k),
+    G = diag(g_w) and H_ww' = e_w^T D^-1 e_w' over the wheels on the bridge. With
+    z = (I - G H) Q^T x, S x = r is the k x k system (I + (I - G H) Q^T diag^-1 P) z =
+    (I - G H) Q^T diag^-1 r, then x = diag^-1 (r - P z) (the Woodbury identity). The
+    right-hand side's modal blocks a1 C_1 - K_0 and C_1 - C_0 act the same way: diagonal
+    terms, then one rank-one term per wheel. ``m`` must be the identity on the modes.
+    """
+    _check_modal_mass(m, omega.shape[0])
+    arrays = (np.ascontiguousarray(a, dtype=float)
+              for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
+    vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
+    return _steps().coupled_newmark_low_rank(*arrays, float(speed), *vectors, float(a0),
+                                             float(a1))
+
+
+def _check_modal_mass(m: np.ndarray, n_m: int) -> None:
+    """Refuse a coupled mass that is not the identity on the modes (uncoupled from the vehicle)."""
+    if not (np.array_equal(m[:n_m, :n_m], np.eye(n_m)) and not m[:n_m, n_m:].any()
+            and not m[n_m:, :n_m].any()):
+        raise ValueError("coupled_newmark needs a mass matrix that is the identity on the modes")
 
 
 def linear_recurrence(transition: np.ndarray, x0: np.ndarray, g: np.ndarray) -> np.ndarray:

@@ -178,6 +178,35 @@ def _inverse(a: np.ndarray) -> np.ndarray:
 
 
 @jit
+def _vehicle_block(m: np.ndarray, k_v: np.ndarray, c_v: np.ndarray, e: np.ndarray, n_m: int,
+                   a0: float, a1: float) -> tuple:
+    """The constant vehicle block of the coupled steps: the vehicle's mass M_v, the vehicle
+    block a0 M_v + a1 C_v - K_v of the right-hand side, D^-1 (D = K_v + a0 M_v + a1 C_v),
+    D^-1 e_w (n_v, n_w) and e_w^T D^-1 e_w' (n_w, n_w); ``m`` is the coupled mass."""
+    n_v, n_w = k_v.shape[0], e.shape[0]
+    m_v = np.empty((n_v, n_v))
+    d_v = np.empty((n_v, n_v))
+    p_v = np.empty((n_v, n_v))
+    for a in range(n_v):
+        for b in range(n_v):
+            m_v[a, b] = m[n_m + a, n_m + b]
+            d_v[a, b] = k_v[a, b] + a0 * m_v[a, b] + a1 * c_v[a, b]
+            p_v[a, b] = a0 * m_v[a, b] + a1 * c_v[a, b] - k_v[a, b]
+    d_inv = _inverse(d_v)
+    d_e = np.zeros((n_v, n_w))
+    h_ww = np.zeros((n_w, n_w))
+    for w in range(n_w):
+        for a in range(n_v):
+            for b in range(n_v):
+                d_e[a, w] += d_inv[a, b] * e[w, b]
+    for w in range(n_w):
+        for w2 in range(n_w):
+            for a in range(n_v):
+                h_ww[w, w2] += e[w, a] * d_e[a, w2]
+    return m_v, p_v, d_inv, d_e, h_ww
+
+
+@jit
 def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
                     ct: np.ndarray, e: np.ndarray, omega: np.ndarray, zeta: np.ndarray,
                     k_v: np.ndarray, c_v: np.ndarray, speed: float, f: np.ndarray,
@@ -200,25 +229,7 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     v = np.empty((n_s, n))
     for j in range(n):
         x[0, j], v[0, j] = x0[j], v0[j]
-    m_v = np.empty((n_v, n_v))  # the vehicle's mass, D = K_v + a0 M_v + a1 C_v, and the
-    d_v = np.empty((n_v, n_v))  # vehicle block of a0 M + a1 C - K
-    p_v = np.empty((n_v, n_v))
-    for a in range(n_v):
-        for b in range(n_v):
-            m_v[a, b] = m[n_m + a, n_m + b]
-            d_v[a, b] = k_v[a, b] + a0 * m_v[a, b] + a1 * c_v[a, b]
-            p_v[a, b] = a0 * m_v[a, b] + a1 * c_v[a, b] - k_v[a, b]
-    d_inv = _inverse(d_v)
-    d_e = np.zeros((n_v, n_w))  # D^-1 e_w
-    h_ww = np.zeros((n_w, n_w))  # e_w^T D^-1 e_w'
-    for w in range(n_w):
-        for a in range(n_v):
-            for b in range(n_v):
-                d_e[a, w] += d_inv[a, b] * e[w, b]
-    for w in range(n_w):
-        for w2 in range(n_w):
-            for a in range(n_v):
-                h_ww[w, w2] += e[w, a] * d_e[a, w2]
+    m_v, p_v, d_inv, d_e, h_ww = _vehicle_block(m, k_v, c_v, e, n_m, a0, a1)
     g = kt + a1 * ct
     k0, c0 = np.empty((n_m, n_m)), np.empty((n_m, n_m))
     k1, c1 = np.empty((n_m, n_m)), np.empty((n_m, n_m))
@@ -318,6 +329,165 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
             v_new[j] = a1 * (x_new[j] - x[i, j]) - v[i, j]
         k0, k1 = k1, k0
         c0, c1 = c1, c0
+        on0, on1 = on1, on0
+    k_last, c_last = np.empty((n, n)), np.empty((n, n))
+    _coupled_step(phi[n_s - 1], dphi[n_s - 1], kt, ct, e, omega, zeta, k_v, c_v, speed,
+                  k_last, c_last)
+    return x, v, k_last, c_last
+
+
+@jit
+def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
+                 e: np.ndarray, speed: float, a1: float, on0: np.ndarray, on1: np.ndarray,
+                 i: int, xm: np.ndarray, vm: np.ndarray, xv: np.ndarray, vv: np.ndarray,
+                 rhs_m: np.ndarray, rhs_v: np.ndarray) -> None:
+    """The wheels' terms of step i's right-hand sides ``rhs_m``, ``rhs_v``: those of the modal
+    blocks of a1 C_1 - K_0 and C_1 - C_0 off their diagonal (rank one per wheel on the bridge)
+    and of the tyres' coupling, from the states xm, vm (modes) and xv, vv (vehicle)."""
+    n_w, n_m = phi.shape[1], phi.shape[2]
+    n_v = xv.shape[0]
+    p0, dp0, p1 = phi[i], dphi[i], phi[i + 1]
+    for w in range(n_w):
+        ex = ev = 0.0
+        for d in range(n_v):
+            ex += e[w, d] * xv[d]
+            ev += e[w, d] * vv[d]
+        if on1[w]:
+            px = pv = 0.0
+            for j in range(n_m):
+                px += p1[w, j] * xm[j]
+                pv += p1[w, j] * vm[j]
+            cm = ct[w] * (a1 * (px - ex) + (pv - ev))
+            for r in range(n_m):
+                rhs_m[r] += p1[w, r] * cm
+            cv = -ct[w] * (a1 * px + pv)
+            for d in range(n_v):
+                rhs_v[d] += e[w, d] * cv
+        if on0[w]:
+            qx = qv = 0.0
+            for j in range(n_m):
+                qx += (kt[w] * p0[w, j] + speed * ct[w] * dp0[w, j]) * xm[j]
+                qv += ct[w] * p0[w, j] * vm[j]
+            cm = kt[w] * ex + ct[w] * ev - qx - qv
+            for r in range(n_m):
+                rhs_m[r] += p0[w, r] * cm
+            for d in range(n_v):
+                rhs_v[d] += e[w, d] * (qx + qv)
+
+
+@jit
+def _low_rank_solve(diag: np.ndarray, p: np.ndarray, q: np.ndarray, mix: np.ndarray,
+                    rhs: np.ndarray, x: np.ndarray) -> None:
+    """x = (diag + P mix Q^T)^-1 rhs with P, Q (n_m, k) given by their columns ``p``, ``q``
+    (k, n_m) and ``mix`` (k, k): z = mix Q^T x solves (I + mix Q^T diag^-1 P) z =
+    mix Q^T diag^-1 rhs, then x = diag^-1 (rhs - P z)."""
+    k, n_m = p.shape
+    y = np.empty((k, n_m))  # diag^-1 P, by columns
+    for a in range(k):
+        for r in range(n_m):
+            y[a, r] = p[a, r] / diag[r]
+    qy = np.zeros((k, k))
+    qu = np.zeros(k)
+    for a in range(k):
+        for r in range(n_m):
+            qu[a] += q[a, r] * rhs[r] / diag[r]
+        for b in range(k):
+            for r in range(n_m):
+                qy[a, b] += q[a, r] * y[b, r]
+    small = np.empty((k, k))
+    z = np.zeros(k)
+    for a in range(k):
+        for b in range(k):
+            acc = 1.0 if a == b else 0.0
+            for c in range(k):
+                acc += mix[a, c] * qy[c, b]
+            small[a, b] = acc
+            z[a] += mix[a, b] * qu[b]
+    _solve_in_place(small, z)
+    for r in range(n_m):
+        acc = rhs[r] / diag[r]
+        for a in range(k):
+            acc -= y[a, r] * z[a]
+        x[r] = acc
+
+
+@jit
+def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
+                             ct: np.ndarray, e: np.ndarray, omega: np.ndarray,
+                             zeta: np.ndarray, k_v: np.ndarray, c_v: np.ndarray, speed: float,
+                             f: np.ndarray, x0: np.ndarray, v0: np.ndarray, a0: float,
+                             a1: float
+                             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The steps of :func:`coupled_newmark` (same arguments and results, to round-off), the
+    modal blocks never formed: with the k wheels on the bridge, the Schur complement is
+    S = diag + P (I - G H) Q^T, P = [phi_w], Q = [h_w] (n_m, k), G = diag(g_w), H the
+    e_w^T D^-1 e_w' of those wheels, and the right-hand side's modal blocks act as rank-one
+    terms per wheel. Each step costs O(n_m k^2 + k^3) instead of the O(n_m^3) elimination.
+    """
+    n_s, n = f.shape
+    n_w, n_m = phi.shape[1], phi.shape[2]
+    n_v = n - n_m
+    x = np.empty((n_s, n))
+    v = np.empty((n_s, n))
+    for j in range(n):
+        x[0, j], v[0, j] = x0[j], v0[j]
+    m_v, p_v, d_inv, d_e, h_ww = _vehicle_block(m, k_v, c_v, e, n_m, a0, a1)
+    g = kt + a1 * ct
+    diag = omega * omega + a1 * (2.0 * zeta * omega) + a0  # of S
+    rest = a1 * (2.0 * zeta * omega) - omega * omega + a0  # of a1 C_1 - K_0 + a0 I
+    on0, on1 = np.empty(n_w, dtype=np.bool_), np.empty(n_w, dtype=np.bool_)
+    for w in range(n_w):
+        on0[w] = _touches(phi[0, w], dphi[0, w])
+    rhs_m, rhs_v, y = np.empty(n_m), np.empty(n_v), np.empty(n_v)
+    p, q = np.empty((n_w, n_m)), np.empty((n_w, n_m))
+    mix = np.empty((n_w, n_w))
+    wheel = np.empty(n_w, dtype=np.int64)
+    for i in range(n_s - 1):
+        xm, xv, vm, vv = x[i, :n_m], x[i, n_m:], v[i, :n_m], v[i, n_m:]
+        p1, dp1 = phi[i + 1], dphi[i + 1]
+        for w in range(n_w):
+            on1[w] = _touches(p1[w], dp1[w])
+        for r in range(n_m):
+            rhs_m[r] = f[i, r] + f[i + 1, r] + rest[r] * xm[r] + 2.0 * a1 * vm[r]
+        for a in range(n_v):
+            acc = f[i, n_m + a] + f[i + 1, n_m + a]
+            for b in range(n_v):
+                acc += p_v[a, b] * xv[b] + 2.0 * a1 * m_v[a, b] * vv[b]
+            rhs_v[a] = acc
+        _wheel_terms(phi, dphi, kt, ct, e, speed, a1, on0, on1, i, xm, vm, xv, vv, rhs_m,
+                     rhs_v)
+        for a in range(n_v):  # eliminate the vehicle: y = D^-1 rhs_v
+            acc = 0.0
+            for b in range(n_v):
+                acc += d_inv[a, b] * rhs_v[b]
+            y[a] = acc
+        k = 0
+        for w in range(n_w):
+            if on1[w]:
+                wheel[k] = w
+                ey = 0.0
+                for d in range(n_v):
+                    ey += e[w, d] * y[d]
+                for r in range(n_m):
+                    p[k, r] = p1[w, r]
+                    q[k, r] = g[w] * p1[w, r] + speed * ct[w] * dp1[w, r]
+                    rhs_m[r] += g[w] * p1[w, r] * ey
+                k += 1
+        for a in range(k):
+            for b in range(k):
+                mix[a, b] = (1.0 if a == b else 0.0) - g[wheel[a]] * h_ww[wheel[a], wheel[b]]
+        x_new, v_new = x[i + 1], v[i + 1]
+        _low_rank_solve(diag, p[:k], q[:k], mix[:k, :k], rhs_m, x_new[:n_m])
+        for a in range(n_v):
+            x_new[n_m + a] = y[a]
+        for b in range(k):
+            hx = 0.0
+            for j in range(n_m):
+                hx += q[b, j] * x_new[j]
+            for a in range(n_v):
+                x_new[n_m + a] += d_e[a, wheel[b]] * hx
+        for j in range(n):
+            v_new[j] = a1 * (x_new[j] - x[i, j]) - v[i, j]
         on0, on1 = on1, on0
     k_last, c_last = np.empty((n, n)), np.empty((n, n))
     _coupled_step(phi[n_s - 1], dphi[n_s - 1], kt, ct, e, omega, zeta, k_v, c_v, speed,

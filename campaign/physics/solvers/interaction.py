@@ -51,6 +51,13 @@ class BridgeSystem:
         Moments at nodes (component-major), then deflection at the probe points.
     n_probe : int
         Number of deflection probes at the end of ``output``.
+    low_rank_steps : bool
+        The modal solver's coupled steps solve each step's Schur complement as a diagonal
+        plus the wheels' low-rank terms
+        (:func:`campaign.physics.compiled.kernels.coupled_newmark_low_rank`, the continuous and
+        skew decks); False: by dense elimination (:func:`~campaign.physics.compiled.kernels.
+        coupled_newmark`), the arithmetic of the one-span deck at skew 0, whose results stay
+        those of the first release bit for bit. The two agree to round-off.
     """
 
     bridge: Bridge
@@ -62,6 +69,7 @@ class BridgeSystem:
     n_probe: int
     k_lu: object
     output_modes: np.ndarray
+    low_rank_steps: bool = False
     _lines: dict = field(default_factory=dict)
     _mode_lines: dict = field(default_factory=dict)
     _operators: dict = field(default_factory=dict)
@@ -172,7 +180,17 @@ def build_system(
         n_probe=len(probes),
         k_lu=lu,
         output_modes=np.asarray(out @ kept.shapes),
+        low_rank_steps=not first_release_form(bridge),
     )
+
+
+def first_release_form(bridge: Bridge) -> bool:
+    """Whether ``bridge`` is not a continuous or skew deck (a one-span plate or beam at skew 0,
+    or any other bridge): its crossings keep the first release's arithmetic."""
+    from campaign.physics.bridges.continuous import ContinuousBeamModel
+    from campaign.physics.bridges.continuous_plate import ContinuousPlateModel
+
+    return not isinstance(bridge, ContinuousPlateModel | ContinuousBeamModel)
 
 
 @dataclass(frozen=True, eq=False)

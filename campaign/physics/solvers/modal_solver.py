@@ -204,9 +204,12 @@ def _integrate_coupled(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, 
     j = min(int(last[-1]) + 1 if last.size else 0, fc.shape[0] - 1)
     head = _WheelModes(wm.phi[: j + 1], wm.dphi[: j + 1])
     if kernels.enabled() and scheme.delta == 0.5 and scheme.beta == 0.25:
-        # the same steps, each step's matrices formed as it is taken (none stored)
+        # the same steps, each step's matrices formed as it is taken (none stored), or only
+        # their diagonals and the wheels' terms (low rank)
         mc, om, zeta = _coupling(system, vehicle)
-        x, v, k_j, c_j = kernels.coupled_newmark(
+        steps = (kernels.coupled_newmark_low_rank if system.low_rank_steps
+                 else kernels.coupled_newmark)
+        x, v, k_j, c_j = steps(
             mc, head.phi, head.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
             vehicle.K, vehicle.C, speed, fc[: j + 1], x0, v0, scheme.a0, scheme.a1)
     else:
