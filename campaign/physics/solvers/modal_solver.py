@@ -127,9 +127,13 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     return out.T
 
 
-BLOCK_STEPS = 64
+BLOCK_STEPS = 32
 """Steps (columns) of a block of :func:`_sparse_rows_product`; the last block takes the
 remainder (up to twice as many)."""
+
+WHOLE_TILES = 32
+"""Outputs of :func:`_sparse_rows_product` formed by blocks: the largest multiple of this of
+them; the rest take one product over all rows."""
 
 
 def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
@@ -138,10 +142,12 @@ def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray)
     A wheel touches the four basis points of one element per step, so in a block of a few
     steps most rows of ``weights`` are zero: each block's product takes the rows with a nonzero
     weight in the block, in their order, i.e. the terms of the dense product without its zero
-    terms. The blocks start at multiples of ``BLOCK_STEPS`` and are as wide, so the BLAS
-    product runs the same kernel on the same column tiles as the dense one; where the dense
-    product forms each output in one sum over its rows (fewer rows than the BLAS's depth
-    block, as on the study's deck), the two give the same bits.
+    terms. The blocks start at multiples of ``BLOCK_STEPS``, and the outputs past the last
+    multiple of ``WHOLE_TILES`` take one product over all rows and steps, so every output is
+    in a tile of the BLAS kernels of the same shape and place as in the dense product (a
+    kernel's edge tiles may sum in several parts). Where the dense product forms each output
+    in one sum over its rows (fewer rows than the BLAS's depth block, as on the study's deck),
+    the two give the same bits.
 
     Parameters
     ----------
@@ -152,11 +158,13 @@ def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray)
     out : ndarray (n_out, n_s)
         Written with the outputs of every step.
     """
-    n_s = weights.shape[1]
+    n_s, n_out = weights.shape[1], rows.shape[1]
+    whole = n_out - n_out % WHOLE_TILES
     edges = [*range(0, BLOCK_STEPS * max(n_s // BLOCK_STEPS, 1), BLOCK_STEPS), n_s]
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         keep = np.flatnonzero(np.any(weights[:, a:b] != 0.0, axis=1))
-        np.matmul(rows[keep].T, weights[keep, a:b], out=out[:, a:b])
+        np.matmul(rows[keep, :whole].T, weights[keep, a:b], out=out[:whole, a:b])
+    np.matmul(rows[:, whole:].T, weights, out=out[whole:])
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
