@@ -377,38 +377,46 @@ def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarr
 
 @jit
 def _low_rank_solve(diag: np.ndarray, p: np.ndarray, q: np.ndarray, mix: np.ndarray,
-                    rhs: np.ndarray, x: np.ndarray) -> None:
+                    rhs: np.ndarray, x: np.ndarray, scratch: np.ndarray) -> None:
     """x = (diag + P mix Q^T)^-1 rhs with P, Q (n_m, k) given by their columns ``p``, ``q``
     (k, n_m) and ``mix`` (k, k): z = mix Q^T x solves (I + mix Q^T diag^-1 P) z =
-    mix Q^T diag^-1 rhs, then x = diag^-1 (rhs - P z)."""
+    mix Q^T diag^-1 rhs, then x = diag^-1 (rhs - P z). ``scratch`` is (k, n_m + 2 k + 2),
+    n_m >= 1."""
     k, n_m = p.shape
-    y = np.empty((k, n_m))  # diag^-1 P, by columns
+    y = scratch[:, :n_m]  # diag^-1 P, by columns
+    qy = scratch[:, n_m:n_m + k]  # Q^T diag^-1 P
+    small = scratch[:, n_m + k:n_m + 2 * k]  # I + mix Q^T diag^-1 P
+    qu = scratch[:, n_m + 2 * k]  # Q^T diag^-1 rhs
+    z = scratch[:, n_m + 2 * k + 1]
+    for r in range(n_m):
+        x[r] = rhs[r] / diag[r]
     for a in range(k):
         for r in range(n_m):
             y[a, r] = p[a, r] / diag[r]
-    qy = np.zeros((k, k))
-    qu = np.zeros(k)
     for a in range(k):
+        acc = 0.0
         for r in range(n_m):
-            qu[a] += q[a, r] * rhs[r] / diag[r]
+            acc += q[a, r] * x[r]
+        qu[a] = acc
         for b in range(k):
+            acc = 0.0
             for r in range(n_m):
-                qy[a, b] += q[a, r] * y[b, r]
-    small = np.empty((k, k))
-    z = np.zeros(k)
+                acc += q[a, r] * y[b, r]
+            qy[a, b] = acc
     for a in range(k):
+        acc_z = 0.0
+        for c in range(k):
+            acc_z += mix[a, c] * qu[c]
+        z[a] = acc_z
         for b in range(k):
             acc = 1.0 if a == b else 0.0
             for c in range(k):
                 acc += mix[a, c] * qy[c, b]
             small[a, b] = acc
-            z[a] += mix[a, b] * qu[b]
     _solve_in_place(small, z)
-    for r in range(n_m):
-        acc = rhs[r] / diag[r]
-        for a in range(k):
-            acc -= y[a, r] * z[a]
-        x[r] = acc
+    for a in range(k):
+        for r in range(n_m):
+            x[r] -= y[a, r] * z[a]
 
 
 @jit
@@ -441,6 +449,7 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
     rhs_m, rhs_v, y = np.empty(n_m), np.empty(n_v), np.empty(n_v)
     p, q = np.empty((n_w, n_m)), np.empty((n_w, n_m))
     mix = np.empty((n_w, n_w))
+    scratch = np.empty((n_w, n_m + 2 * n_w + 2))
     wheel = np.empty(n_w, dtype=np.int64)
     for i in range(n_s - 1):
         xm, xv, vm, vv = x[i, :n_m], x[i, n_m:], v[i, :n_m], v[i, n_m:]
@@ -477,7 +486,7 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
             for b in range(k):
                 mix[a, b] = (1.0 if a == b else 0.0) - g[wheel[a]] * h_ww[wheel[a], wheel[b]]
         x_new, v_new = x[i + 1], v[i + 1]
-        _low_rank_solve(diag, p[:k], q[:k], mix[:k, :k], rhs_m, x_new[:n_m])
+        _low_rank_solve(diag, p[:k], q[:k], mix[:k, :k], rhs_m, x_new[:n_m], scratch[:k])
         for a in range(n_v):
             x_new[n_m + a] = y[a]
         for b in range(k):
