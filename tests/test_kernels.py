@@ -209,6 +209,63 @@ def test_the_coupled_steps_by_blocks_equal_the_stored_matrices():
     assert np.array_equal(k_last, kc[-1]) and np.array_equal(c_last, cc[-1])
 
 
+def test_the_low_rank_coupled_steps_equal_the_dense_elimination():
+    # coupled_newmark_low_rank solves each step's Schur complement as a diagonal plus the
+    # wheels' terms (Woodbury) and never forms the modal blocks; coupled_newmark eliminates
+    # them densely. On the 8 + 10 + 8 m deck (every wheel on it at once for a while): the same
+    # steps to round-off, the last matrices exactly.
+    from campaign.physics.solvers import modal_solver
+    from campaign.physics.solvers.interaction import kinematics
+
+    model = engine.build_model(PlateParams(length=26.0, spans=(8.0, 10.0, 8.0), n_x=26,
+                                           n_y=9), TruckParams(), SolverParams())
+    system, vehicle = model.system, model.vehicle
+    assert system.low_rank_steps
+    road = engine.road_for(model, RoadParams(), np.random.default_rng(5), 20.0)
+    kin = kinematics(vehicle, system.bridge.length, model.y_centre(1.5), 20.0,
+                     model.solver.dt, RoadParams().approach, road, model.solver.free_vibration)
+    wm = modal_solver._wheel_modes(system, kin.x, kin.y)
+    assert np.all(np.any(wm.phi != 0.0, axis=2), axis=1).any()
+    mc, om, zeta = modal_solver._coupling(system, vehicle)
+    rng = np.random.default_rng(2)
+    n = mc.shape[0]
+    f = modal_solver._coupled_loads(vehicle, wm, kin.r, kin.r_dot)
+    x0, v0 = rng.normal(0.0, 1e-3, n), rng.normal(0.0, 1e-2, n)
+    args = (mc, wm.phi, wm.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
+            vehicle.K, vehicle.C, 20.0, f, x0, v0, model.scheme.a0, model.scheme.a1)
+    x_ref, v_ref, k_ref, c_ref = kernels.coupled_newmark(*args)
+    x, v, k_last, c_last = kernels.coupled_newmark_low_rank(*args)
+    for got, want in ((x, x_ref), (v, v_ref)):
+        np.testing.assert_allclose(got, want, rtol=0.0, atol=1e-11 * np.abs(want).max())
+    assert np.array_equal(k_last, k_ref) and np.array_equal(c_last, c_ref)
+
+
+def test_the_one_span_square_deck_keeps_the_dense_coupled_steps():
+    # the low-rank steps run on the continuous and skew decks; the one-span deck at skew 0
+    # keeps the first release's arithmetic
+    coarse = {"n_x": 9, "n_y": 9}
+    plain = engine.build_model(PlateParams(**coarse), TruckParams(), SolverParams())
+    skew = engine.build_model(PlateParams(skew=20.0, **coarse), TruckParams(), SolverParams())
+    assert not plain.system.low_rank_steps and skew.system.low_rank_steps
+
+
+def test_the_sparse_rows_product_equals_the_dense_product():
+    # blocks of steps, each over the rows of its nonzero weights, and the outputs past the last
+    # whole tile over all rows: the dense product's terms without its zeros
+    from campaign.physics.solvers import modal_solver
+
+    rng = np.random.default_rng(4)
+    n_k, n_out, n_s = 90, 301, 203
+    rows = rng.normal(size=(n_k, n_out))
+    weights = np.zeros((n_k, n_s))
+    for t in range(n_s):  # a few moving loads' basis points, then modal coordinates
+        weights[(np.arange(4) + t // 8) % 70, t] = rng.normal(size=4)
+    weights[70:] = rng.normal(size=(20, n_s))
+    out = np.empty((n_out, n_s))
+    modal_solver._sparse_rows_product(rows, weights, out)
+    np.testing.assert_allclose(out, rows.T @ weights, rtol=1e-13, atol=1e-13)
+
+
 def test_compiled_linear_recurrence_equals_the_scan_and_the_plain_loop():
     # the approach and the free vibration: x_{n+1} = T x_n + g_n with a stable T (spectral
     # radius < 1, as the trapezoidal rule gives for a damped system) over 2500 steps
