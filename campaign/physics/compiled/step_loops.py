@@ -8,6 +8,7 @@ order, so results are the same on every machine. Compiled code is cached on disk
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from campaign.physics.compiled.envelope_loops import jit
@@ -336,6 +337,23 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     return x, v, k_last, c_last
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """a . b (n,) in four partial sums over the indices modulo 4, added in a fixed order (four
+    independent sums keep the adder busy; the order, and so the result, is the same on every
+    machine)."""
+    n = a.shape[0]
+    s0 = s1 = s2 = s3 = 0.0
+    for j in range(0, n - 3, 4):
+        s0 += a[j] * b[j]
+        s1 += a[j + 1] * b[j + 1]
+        s2 += a[j + 2] * b[j + 2]
+        s3 += a[j + 3] * b[j + 3]
+    for j in range(n - n % 4, n):
+        s0 += a[j] * b[j]
+    return (s0 + s1) + (s2 + s3)
+
+
 @jit
 def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarray,
                  e: np.ndarray, speed: float, a1: float, on0: np.ndarray, on1: np.ndarray,
@@ -353,10 +371,7 @@ def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarr
             ex += e[w, d] * xv[d]
             ev += e[w, d] * vv[d]
         if on1[w]:
-            px = pv = 0.0
-            for j in range(n_m):
-                px += p1[w, j] * xm[j]
-                pv += p1[w, j] * vm[j]
+            px, pv = _dot(p1[w], xm), _dot(p1[w], vm)
             cm = ct[w] * (a1 * (px - ex) + (pv - ev))
             for r in range(n_m):
                 rhs_m[r] += p1[w, r] * cm
@@ -364,10 +379,8 @@ def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarr
             for d in range(n_v):
                 rhs_v[d] += e[w, d] * cv
         if on0[w]:
-            qx = qv = 0.0
-            for j in range(n_m):
-                qx += (kt[w] * p0[w, j] + speed * ct[w] * dp0[w, j]) * xm[j]
-                qv += ct[w] * p0[w, j] * vm[j]
+            qx = kt[w] * _dot(p0[w], xm) + speed * ct[w] * _dot(dp0[w], xm)
+            qv = ct[w] * _dot(p0[w], vm)
             cm = kt[w] * ex + ct[w] * ev - qx - qv
             for r in range(n_m):
                 rhs_m[r] += p0[w, r] * cm
@@ -376,47 +389,42 @@ def _wheel_terms(phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray, ct: np.ndarr
 
 
 @jit
-def _low_rank_solve(diag: np.ndarray, p: np.ndarray, q: np.ndarray, mix: np.ndarray,
-                    rhs: np.ndarray, x: np.ndarray, scratch: np.ndarray) -> None:
-    """x = (diag + P mix Q^T)^-1 rhs with P, Q (n_m, k) given by their columns ``p``, ``q``
-    (k, n_m) and ``mix`` (k, k): z = mix Q^T x solves (I + mix Q^T diag^-1 P) z =
-    mix Q^T diag^-1 rhs, then x = diag^-1 (rhs - P z). ``scratch`` is (k, n_m + 2 k + 2),
-    n_m >= 1."""
-    k, n_m = p.shape
-    y = scratch[:, :n_m]  # diag^-1 P, by columns
-    qy = scratch[:, n_m:n_m + k]  # Q^T diag^-1 P
-    small = scratch[:, n_m + k:n_m + 2 * k]  # I + mix Q^T diag^-1 P
-    qu = scratch[:, n_m + 2 * k]  # Q^T diag^-1 rhs
-    z = scratch[:, n_m + 2 * k + 1]
+def _low_rank_solve(inv_diag: np.ndarray, p: np.ndarray, q: np.ndarray, mix: np.ndarray,
+                    k: int, rhs: np.ndarray, x: np.ndarray, work: tuple) -> None:
+    """x = (diag + P mix Q^T)^-1 rhs with P, Q (n_m, k) given by the first k rows of ``p``,
+    ``q`` (n_w, n_m), ``mix`` (k, k) the top left of a (n_w, n_w) and ``inv_diag`` = 1 / diag:
+    z = mix Q^T x solves (I + mix Q^T diag^-1 P) z = mix Q^T diag^-1 rhs, then
+    x = diag^-1 (rhs - P z). ``work`` holds y (n_m, n_w), qy and small (n_w, n_w), qu and z
+    (n_w,): scratch."""
+    y, qy, small, qu, z = work
+    n_m = inv_diag.shape[0]
     for r in range(n_m):
-        x[r] = rhs[r] / diag[r]
+        x[r] = rhs[r] * inv_diag[r]
+        for a in range(k):
+            y[r, a] = p[a, r] * inv_diag[r]  # diag^-1 P
     for a in range(k):
-        for r in range(n_m):
-            y[a, r] = p[a, r] / diag[r]
-    for a in range(k):
-        acc = 0.0
-        for r in range(n_m):
-            acc += q[a, r] * x[r]
-        qu[a] = acc
+        qu[a] = _dot(q[a], x)  # Q^T diag^-1 rhs
         for b in range(k):
-            acc = 0.0
-            for r in range(n_m):
-                acc += q[a, r] * y[b, r]
-            qy[a, b] = acc
-    for a in range(k):
-        acc_z = 0.0
+            qy[a, b] = 0.0
+        for r in range(n_m):  # Q^T diag^-1 P, a row at a time
+            qa = q[a, r]
+            for b in range(k):
+                qy[a, b] += qa * y[r, b]
+    for a in range(k):  # small = I + mix Q^T diag^-1 P, z = mix Q^T diag^-1 rhs
+        z[a] = 0.0
+        for b in range(k):
+            small[a, b] = 1.0 if a == b else 0.0
         for c in range(k):
-            acc_z += mix[a, c] * qu[c]
-        z[a] = acc_z
-        for b in range(k):
-            acc = 1.0 if a == b else 0.0
-            for c in range(k):
-                acc += mix[a, c] * qy[c, b]
-            small[a, b] = acc
-    _solve_in_place(small, z)
-    for a in range(k):
-        for r in range(n_m):
-            x[r] -= y[a, r] * z[a]
+            m = mix[a, c]
+            z[a] += m * qu[c]
+            for b in range(k):
+                small[a, b] += m * qy[c, b]
+    _solve_in_place(small[:k, :k], z[:k])
+    for r in range(n_m):
+        acc = x[r]
+        for a in range(k):
+            acc -= y[r, a] * z[a]
+        x[r] = acc
 
 
 @jit
@@ -441,7 +449,7 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
         x[0, j], v[0, j] = x0[j], v0[j]
     m_v, p_v, d_inv, d_e, h_ww = _vehicle_block(m, k_v, c_v, e, n_m, a0, a1)
     g = kt + a1 * ct
-    diag = omega * omega + a1 * (2.0 * zeta * omega) + a0  # of S
+    inv_diag = 1.0 / (omega * omega + a1 * (2.0 * zeta * omega) + a0)  # of S
     rest = a1 * (2.0 * zeta * omega) - omega * omega + a0  # of a1 C_1 - K_0 + a0 I
     on0, on1 = np.empty(n_w, dtype=np.bool_), np.empty(n_w, dtype=np.bool_)
     for w in range(n_w):
@@ -449,7 +457,8 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
     rhs_m, rhs_v, y = np.empty(n_m), np.empty(n_v), np.empty(n_v)
     p, q = np.empty((n_w, n_m)), np.empty((n_w, n_m))
     mix = np.empty((n_w, n_w))
-    scratch = np.empty((n_w, n_m + 2 * n_w + 2))
+    work = (np.empty((n_m, n_w)), np.empty((n_w, n_w)), np.empty((n_w, n_w)), np.empty(n_w),
+            np.empty(n_w))
     wheel = np.empty(n_w, dtype=np.int64)
     for i in range(n_s - 1):
         xm, xv, vm, vv = x[i, :n_m], x[i, n_m:], v[i, :n_m], v[i, n_m:]
@@ -486,13 +495,11 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
             for b in range(k):
                 mix[a, b] = (1.0 if a == b else 0.0) - g[wheel[a]] * h_ww[wheel[a], wheel[b]]
         x_new, v_new = x[i + 1], v[i + 1]
-        _low_rank_solve(diag, p[:k], q[:k], mix[:k, :k], rhs_m, x_new[:n_m], scratch[:k])
+        _low_rank_solve(inv_diag, p, q, mix, k, rhs_m, x_new, work)
         for a in range(n_v):
             x_new[n_m + a] = y[a]
         for b in range(k):
-            hx = 0.0
-            for j in range(n_m):
-                hx += q[b, j] * x_new[j]
+            hx = _dot(q[b], x_new[:n_m])
             for a in range(n_v):
                 x_new[n_m + a] += d_e[a, wheel[b]] * hx
         for j in range(n):
