@@ -6,7 +6,9 @@
 - :func:`wood_armer_sweep`: envelopes over time of the Wood-Armer design moments;
 - :func:`coupled_matrices` and :func:`newmark_time_varying`: the step-varying damping and
   stiffness of the truck on the modal bridge, and the Newmark steps through them
-  (:func:`coupled_newmark` does both, forming each step's matrices as it needs them);
+  (:func:`coupled_newmark` does both, forming each step's matrices as it needs them;
+  :func:`coupled_newmark_low_rank` takes the same steps through the matrices' diagonals and
+  the wheels' low-rank terms);
 - :func:`linear_recurrence`: the states of a constant linear system (approach, free
   vibration), step after step;
 - :func:`line_values_at`: the mode shapes (and slopes) under every wheel at every step.

@@ -428,6 +428,35 @@ def _low_rank_solve(inv_diag: np.ndarray, p: np.ndarray, q: np.ndarray, mix: np.
 
 
 @jit
+def _wheels_on(p1: np.ndarray, dp1: np.ndarray, on1: np.ndarray, g: np.ndarray,
+               ct: np.ndarray, e: np.ndarray, speed: float, h_ww: np.ndarray, y: np.ndarray,
+               rhs_m: np.ndarray, wheel: np.ndarray, p: np.ndarray, q: np.ndarray,
+               mix: np.ndarray) -> int:
+    """The k wheels on the bridge at the new step (``on1``) in the Schur complement
+    diag + P (I - G H) Q^T: their indices (``wheel``), P's and Q's columns phi_w and
+    h_w = g_w phi_w + speed ct_w dphi_w (rows of ``p``, ``q``), I - G H (``mix``), and the
+    eliminated vehicle's term g_w phi_w (e_w . y) of the modal right-hand side ``rhs_m``
+    (y = D^-1 r_v). Returns k."""
+    n_w, n_m = p1.shape
+    k = 0
+    for w in range(n_w):
+        if on1[w]:
+            wheel[k] = w
+            ey = 0.0
+            for d in range(e.shape[1]):
+                ey += e[w, d] * y[d]
+            for r in range(n_m):
+                p[k, r] = p1[w, r]
+                q[k, r] = g[w] * p1[w, r] + speed * ct[w] * dp1[w, r]
+                rhs_m[r] += g[w] * p1[w, r] * ey
+            k += 1
+    for a in range(k):
+        for b in range(k):
+            mix[a, b] = (1.0 if a == b else 0.0) - g[wheel[a]] * h_ww[wheel[a], wheel[b]]
+    return k
+
+
+@jit
 def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
                              ct: np.ndarray, e: np.ndarray, omega: np.ndarray,
                              zeta: np.ndarray, k_v: np.ndarray, c_v: np.ndarray, speed: float,
@@ -479,24 +508,10 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
             for b in range(n_v):
                 acc += d_inv[a, b] * rhs_v[b]
             y[a] = acc
-        k = 0
-        for w in range(n_w):
-            if on1[w]:
-                wheel[k] = w
-                ey = 0.0
-                for d in range(n_v):
-                    ey += e[w, d] * y[d]
-                for r in range(n_m):
-                    p[k, r] = p1[w, r]
-                    q[k, r] = g[w] * p1[w, r] + speed * ct[w] * dp1[w, r]
-                    rhs_m[r] += g[w] * p1[w, r] * ey
-                k += 1
-        for a in range(k):
-            for b in range(k):
-                mix[a, b] = (1.0 if a == b else 0.0) - g[wheel[a]] * h_ww[wheel[a], wheel[b]]
+        k = _wheels_on(p1, dp1, on1, g, ct, e, speed, h_ww, y, rhs_m, wheel, p, q, mix)
         x_new, v_new = x[i + 1], v[i + 1]
         _low_rank_solve(inv_diag, p, q, mix, k, rhs_m, x_new, work)
-        for a in range(n_v):
+        for a in range(n_v):  # x_v = D^-1 (r_v - C x_m)
             x_new[n_m + a] = y[a]
         for b in range(k):
             hx = _dot(q[b], x_new[:n_m])

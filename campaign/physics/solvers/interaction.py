@@ -180,11 +180,11 @@ def build_system(
         n_probe=len(probes),
         k_lu=lu,
         output_modes=np.asarray(out @ kept.shapes),
-        low_rank_steps=not first_release_form(bridge),
+        low_rank_steps=not _first_release_form(bridge),
     )
 
 
-def first_release_form(bridge: Bridge) -> bool:
+def _first_release_form(bridge: Bridge) -> bool:
     """Whether ``bridge`` is not a continuous or skew deck (a one-span plate or beam at skew 0,
     or any other bridge): its crossings keep the first release's arithmetic."""
     from campaign.physics.bridges.continuous import ContinuousBeamModel
