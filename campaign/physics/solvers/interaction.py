@@ -51,6 +51,13 @@ class BridgeSystem:
         Moments at nodes (component-major), then deflection at the probe points.
     n_probe : int
         Number of deflection probes at the end of ``output``.
+    low_rank_steps : bool
+        The modal solver's coupled steps solve each step's Schur complement as a diagonal
+        plus the wheels' low-rank terms
+        (:func:`campaign.physics.compiled.kernels.coupled_newmark_low_rank`, the continuous and
+        skew decks); False: by dense elimination (:func:`~campaign.physics.compiled.kernels.
+        coupled_newmark`), the arithmetic of the one-span deck at skew 0, whose results stay
+        those of the first release bit for bit. The two agree to round-off.
     """
 
     bridge: Bridge
@@ -62,8 +69,10 @@ class BridgeSystem:
     n_probe: int
     k_lu: object
     output_modes: np.ndarray
+    low_rank_steps: bool = False
     _lines: dict = field(default_factory=dict)
     _mode_lines: dict = field(default_factory=dict)
+    _operators: dict = field(default_factory=dict)
 
     def k_solve(self, rhs: np.ndarray) -> np.ndarray:
         """Static solve K X = rhs."""
@@ -73,6 +82,21 @@ class BridgeSystem:
         """Static line influence for loads along the lines y = ys (memoised per ys)."""
         own = self.load_outputs if hasattr(self.bridge, "moment_load_matrix") else None
         return self._line_table(self._lines, ys, self.output, self.k_solve, own)
+
+    def output_rows(self, ys: np.ndarray) -> np.ndarray:
+        """The rows of the outputs' operator on [line basis weights | modal coordinates]
+        (n_basis + n_m, n_out), contiguous, for loads along the lines y = ys (memoised per ys).
+
+        Row b is the outputs per unit weight b: the static line influence of
+        :meth:`lines` at one basis point (output units per N), then ``output_modes`` of one
+        mode (output units per unit modal coordinate). Outputs = rows^T @ [weights; modal].
+        """
+        key = tuple(np.round(np.asarray(ys, dtype=float), 9))
+        if key not in self._operators:
+            values = self.lines(ys).values
+            self._operators[key] = np.ascontiguousarray(np.concatenate(
+                [values.reshape(values.shape[0], -1), self.output_modes], axis=1).T)
+        return self._operators[key]
 
     def load_outputs(self, x: np.ndarray, y: np.ndarray) -> np.ndarray | None:
         """The loads' own part of the outputs (n_out, n_points) per unit load at (x, y), or None.
@@ -156,7 +180,17 @@ def build_system(
         n_probe=len(probes),
         k_lu=lu,
         output_modes=np.asarray(out @ kept.shapes),
+        low_rank_steps=not _first_release_form(bridge),
     )
+
+
+def _first_release_form(bridge: Bridge) -> bool:
+    """Whether ``bridge`` is not a continuous or skew deck (a one-span plate or beam at skew 0,
+    or any other bridge): its crossings keep the first release's arithmetic."""
+    from campaign.physics.bridges.continuous import ContinuousBeamModel
+    from campaign.physics.bridges.continuous_plate import ContinuousPlateModel
+
+    return not isinstance(bridge, ContinuousPlateModel | ContinuousBeamModel)
 
 
 @dataclass(frozen=True, eq=False)

@@ -110,21 +110,61 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
     # static - beta d/dt static + (q - q_static + beta d/dt q_static) Phi^T: the time derivative
     # acts on the load weights (n_basis, n_s) and the modal coordinates (n_s, n_m), not on the
-    # outputs, and one product with [influence values | output modes] forms the outputs.
+    # outputs, and the rows of [influence values | output modes] times them form the outputs
+    # (:func:`_sparse_rows_product`).
     beta = system.beta
     weights = lines.weights(x, np.searchsorted(ys, y), force)
     weights -= beta * np.gradient(weights, dt, axis=1)
     modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
-    operator = np.concatenate(
-        [lines.values.reshape(lines.values.shape[0], -1), system.output_modes], axis=1)
     # after the last step a load weight touches (the free vibration) only the modes act
     loaded = np.flatnonzero(np.any(weights != 0.0, axis=0))
     n_loaded = int(loaded[-1]) + 1 if loaded.size else 0
-    out = np.empty((operator.shape[0], weights.shape[1]))
-    np.matmul(operator, np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
-              out=out[:, :n_loaded])
+    out = np.empty((system.output_modes.shape[0], weights.shape[1]))
+    _sparse_rows_product(system.output_rows(ys),
+                         np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
+                         out[:, :n_loaded])
     np.matmul(system.output_modes, modal[n_loaded:].T, out=out[:, n_loaded:])
     return out.T
+
+
+BLOCK_STEPS = 32
+"""Steps (columns) of a block of :func:`_sparse_rows_product`; the last block takes the
+remainder (up to twice as many)."""
+
+WHOLE_TILES = 32
+"""Outputs of :func:`_sparse_rows_product` formed by blocks: the largest multiple of this of
+them; the rest take one product over all rows."""
+
+
+def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
+    """out = rows^T @ weights, by blocks of consecutive steps, each over its nonzero weights.
+
+    A wheel touches the four basis points of one element per step, so in a block of a few
+    steps most rows of ``weights`` are zero: each block's product takes the rows with a nonzero
+    weight in the block, in their order, i.e. the terms of the dense product without its zero
+    terms. The blocks start at multiples of ``BLOCK_STEPS``, and the outputs past the last
+    multiple of ``WHOLE_TILES`` take one product over all rows and steps, so every output is
+    in a tile of the BLAS kernels of the same shape and place as in the dense product (a
+    kernel's edge tiles may sum in several parts). Where the dense product forms each output
+    in one sum over its rows (fewer rows than the BLAS's depth block, as on the study's deck),
+    the two give the same bits.
+
+    Parameters
+    ----------
+    rows : ndarray (n_k, n_out)
+        Outputs per unit weight, contiguous rows (:meth:`BridgeSystem.output_rows`).
+    weights : ndarray (n_k, n_s)
+        Load basis weights and modal coordinates of every step.
+    out : ndarray (n_out, n_s)
+        Written with the outputs of every step.
+    """
+    n_s, n_out = weights.shape[1], rows.shape[1]
+    whole = n_out - n_out % WHOLE_TILES
+    edges = [*range(0, BLOCK_STEPS * max(n_s // BLOCK_STEPS, 1), BLOCK_STEPS), n_s]
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        keep = np.flatnonzero(np.any(weights[:, a:b] != 0.0, axis=1))
+        np.matmul(rows[keep, :whole].T, weights[keep, a:b], out=out[:whole, a:b])
+    np.matmul(rows[:, whole:].T, weights, out=out[whole:])
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
@@ -172,9 +212,12 @@ def _integrate_coupled(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, 
     j = min(int(last[-1]) + 1 if last.size else 0, fc.shape[0] - 1)
     head = _WheelModes(wm.phi[: j + 1], wm.dphi[: j + 1])
     if kernels.enabled() and scheme.delta == 0.5 and scheme.beta == 0.25:
-        # the same steps, each step's matrices formed as it is taken (none stored)
+        # the same steps, each step's matrices formed as it is taken (none stored), or only
+        # their diagonals and the wheels' terms (low rank)
         mc, om, zeta = _coupling(system, vehicle)
-        x, v, k_j, c_j = kernels.coupled_newmark(
+        steps = (kernels.coupled_newmark_low_rank if system.low_rank_steps
+                 else kernels.coupled_newmark)
+        x, v, k_j, c_j = steps(
             mc, head.phi, head.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
             vehicle.K, vehicle.C, speed, fc[: j + 1], x0, v0, scheme.a0, scheme.a1)
     else:
