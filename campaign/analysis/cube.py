@@ -40,6 +40,12 @@ class Cube:
     values: dict[str, np.ndarray]
 
 
+def job_cube(cube: Cube, i: int) -> Cube:
+    """The cube of job ``i`` of ``cube`` alone (its values are views of ``cube``'s)."""
+    return replace(cube, meta=cube.meta.iloc[i : i + 1].reset_index(drop=True),
+                   values={c: v[i : i + 1] for c, v in cube.values.items()})
+
+
 def to_cube(frame: pd.DataFrame, columns: list[str], job_col: str | None = "job_id") -> Cube:
     """Arrange a table with the same nodes (and orientations) for every job as dense arrays.
 

@@ -12,7 +12,7 @@ scenario's job rows, so it runs as well on a Dask worker that sees the store's f
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -24,6 +24,7 @@ from campaign.analysis.cube import (
     Cube,
     Scenario,
     concat_frames,
+    job_cube,
     magnitudes,
     scenario_pairs,
     split_kinds,
@@ -97,6 +98,15 @@ class ScenarioJobs:
     def keys(self) -> dict[str, Any]:
         """The scenario's key values (fixed keys, then swept keys by their dotted names)."""
         return {k: self.totals[k].iloc[0] for k in scenario_columns(self.totals.columns)}
+
+    def own_statics(self) -> bool:
+        """True when every crossing has its own static (several statics, each under its
+        crossing's id)."""
+        if STATIC_ID not in self.totals or len(self.static) == 1:
+            return False
+        ids = self.totals["job_id"]
+        return bool((self.totals[STATIC_ID] == ids).all()
+                    and self.static["job_id"].reset_index(drop=True).equals(ids))
 
     def pairs(self) -> Iterator[tuple[pd.DataFrame, pd.DataFrame]]:
         """(static row, its crossings' rows) for each static of the scenario, in static id
@@ -226,8 +236,9 @@ class _Reductions:
             self.env.setdefault(c, []).append(kept)
 
     def _envelope_planes(self, planes: Cube) -> None:
-        """Running envelope over seeds of the plane columns (the design planes)."""
-        self.grid = planes
+        """Running envelope over seeds of the plane columns (the design planes); ``grid``
+        keeps the cube's orientations and nodes, not its values."""
+        self.grid = replace(planes, values={})
         if self.params.design_quantile is not None:
             return
         for c, _ in PLANE_MOMENTS.values():
@@ -309,11 +320,13 @@ def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Re
 
     red.assessment = reduction_for(st, list(sj.static["job_id"]), sj.whole or len(sj.totals))
     with freed_pages_reused():  # the blocks reuse each other's pages
+        if sj.own_statics():
+            _reduce_own_statics(st, sj, red)
+            return red
         for static, totals in sj.pairs():  # one static (shared) or one per crossing (its own)
             s_env = _cube(st, "envelopes", static)
             s_pl = read_cube(st, "planes", static, value_columns("planes"))
-            if red.assessment is not None:
-                red.assessment.start(static["job_id"].iloc[0], s_env, s_pl)
+            _start(red, static["job_id"].iloc[0], s_env, s_pl)
             rows = s_env.x.size if s_pl is None else s_pl.theta.size * s_pl.x.size
             for block in _blocks(totals, rows):
                 t_env = _cube(st, "envelopes", block)
@@ -323,6 +336,44 @@ def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams) -> _Re
                 give_back(heap=False)  # Arrow's pool; the heap's pages are reused
             red.static_env = s_env
     return red
+
+
+def _start(red: _Reductions, static_id: str, s_env: Cube, s_pl: Cube | None) -> None:
+    """Tell the assessment (if any) the static the next crossings are compared with."""
+    if red.assessment is not None:
+        red.assessment.start(static_id, s_env, s_pl)
+
+
+def _reduce_own_statics(st: Store, sj: ScenarioJobs, red: _Reductions) -> None:
+    """Reduce crossings that each carry their own static (:meth:`ScenarioJobs.own_statics`) a
+    block of crossings at a time: one read per table and block for their statics and one for
+    their totals (the grid decoded once per block), then each crossing against its own static,
+    in job order, as :meth:`ScenarioJobs.pairs` pairs them, so the reductions are those of one
+    crossing per block.
+
+    A block holds about ``CHUNK_VALUES`` values of one column over its statics and totals
+    together; the first block (one crossing) gives the size of a crossing's rows."""
+    start, size = 0, 1
+    while start < len(sj.totals):
+        static, totals = (f.iloc[start : start + size] for f in (sj.static, sj.totals))
+        cubes = _own_block(st, static, totals)
+        for i, job_id in enumerate(totals["job_id"]):
+            s_env, t_env, s_pl, t_pl = (None if c is None else job_cube(c, i) for c in cubes)
+            _start(red, job_id, s_env, s_pl)
+            red.add(Scenario(s_env, t_env, s_pl, t_pl))
+            red.static_env = s_env
+        rows = cubes[0].x.size if cubes[2] is None else cubes[2].theta.size * cubes[2].x.size
+        del cubes
+        give_back(heap=False)  # Arrow's pool; the heap's pages are reused
+        start, size = start + len(totals), max(1, CHUNK_VALUES // (2 * rows))
+
+
+def _own_block(st: Store, static: pd.DataFrame, totals: pd.DataFrame) -> list[Cube | None]:
+    """Cubes of a block of crossings with their own statics: static envelopes, total
+    envelopes, static planes and total planes (the planes None if the statics have none)."""
+    cubes: list[Cube | None] = [_cube(st, "envelopes", static), _cube(st, "envelopes", totals)]
+    s_pl = read_cube(st, "planes", static, value_columns("planes"))
+    return cubes + ([None, None] if s_pl is None else [s_pl, _cube(st, "planes", totals)])
 
 
 def reduced_tables(root: str, sj: ScenarioJobs, red: _Reductions) -> dict[str, pd.DataFrame]:
