@@ -25,7 +25,9 @@ from campaign.columns import STATIC, STATIC_ID, SWEPT, TOTAL, own_static_part
 from campaign.config.loading import load_config, validate_config
 from campaign.run.plan import expand_jobs, make_plan
 from campaign.run.record import store_meta
-from campaign.stats.stats_tables import compute_stats
+from campaign.stats import scenario_stream
+from campaign.stats.scenario_stream import ScenarioJobs, scenario_jobs
+from campaign.stats.stats_tables import compute_stats, table_names
 from campaign.store.compact import compact_store
 from campaign.store.layout import SCHEMAS, table_schema
 from campaign.store.verify import verify_store
@@ -145,6 +147,39 @@ def test_fdaf_of_an_own_static_job_is_against_its_own_static(mini_store):
     nominal = real_engine.static_envelopes(
         real_engine.build_model(r.bridge, job.vehicle, r.solver), job.path_offset)
     assert nominal.nodes_frame()["mx_max"].max() != static["mx_max"].max()
+
+
+OWN = {"name": "own", "bridge": {"type": "plate", "element_size": 1.5},
+       "road": {"approach": 20.0}, "seeds": 4, "root_seed": 2,
+       "grid": {"paths": {"2": 0.0}, "speeds": [20.0]},
+       "random": {"vehicle.trailer_mass": {"dist": "lognormal", "median": 31450.0, "cov": 0.15}}}
+"""One scenario of four crossings with their own statics (random trailer mass)."""
+
+
+@pytest.fixture(scope="module")
+def own_store(tmp_path_factory) -> Path:
+    store = tmp_path_factory.mktemp("own") / "store"
+    _launch(OWN, store)
+    return store
+
+
+@pytest.mark.parametrize("chunk", ["one crossing", "default"])
+def test_own_statics_read_in_blocks_give_the_tables_of_one_crossing_at_a_time(
+        own_store, monkeypatch, chunk):
+    # The block reading of crossings with their own statics against the reference: each
+    # crossing paired with its own static and read alone (ScenarioJobs.pairs); blocks of one
+    # crossing, then the first crossing and the other three in one block.
+    (sj,) = scenario_jobs(api.open_store(own_store).jobs())
+    assert sj.own_statics() and len(sj.totals) == 4
+    if chunk == "one crossing":
+        monkeypatch.setattr(scenario_stream, "CHUNK_VALUES", 1)
+    blocks = compute_stats(own_store, write=False, n_boot=50)
+    monkeypatch.setattr(ScenarioJobs, "own_statics", lambda self: False)
+    reference = compute_stats(own_store, write=False, n_boot=50)
+    for name in table_names():
+        pd.testing.assert_frame_equal(getattr(blocks, name), getattr(reference, name),
+                                      check_exact=True)
+    assert len(blocks.factors) > 0 and len(blocks.design) > 0
 
 
 @pytest.mark.slow
