@@ -36,6 +36,43 @@ def boot_counts(n: int, n_boot: int, seed: int) -> np.ndarray:
     return counts
 
 
+def row_quantiles(values: np.ndarray, q: list[float]) -> np.ndarray:
+    """``numpy.quantile(values, q, axis=1)`` (its default 'linear' method) from one sort of
+    each row: the same order statistics and numpy's interpolation of them, so the same values
+    (a zero's sign aside, where a row holds both -0.0 and 0.0), in a quarter of the time
+    numpy's selection along the strided axis takes (a bootstrap's 2,000 means a row).
+
+    Parameters
+    ----------
+    values : ndarray (G, n)
+        Samples, one a row (any unit).
+    q : list of float
+        Probabilities in [0, 1].
+
+    Returns
+    -------
+    ndarray (len(q), G)
+        The quantiles, in the unit of ``values``; rows with a non-finite value are left to
+        ``numpy.quantile``.
+    """
+    if not np.isfinite(values).all():
+        return np.quantile(values, q, axis=1)
+    n = values.shape[1]
+    virtual = (n - 1) * np.asarray(q, dtype=float)  # numpy's virtual indexes ('linear')
+    prev = np.floor(virtual)
+    nxt = prev + 1
+    for where, index in ((virtual >= n - 1, -1), (virtual < 0, 0)):
+        prev[where], nxt[where] = index, index
+    prev, nxt = prev.astype(np.intp), nxt.astype(np.intp)
+    ordered = np.sort(values, axis=1)
+    a, b = ordered[:, prev].T, ordered[:, nxt].T
+    gamma = (virtual - prev).reshape(-1, 1)
+    diff = b - a  # numpy's _lerp: from the nearer neighbour
+    out = np.add(a, diff * gamma)
+    np.subtract(b, diff * (1 - gamma), out=out, where=gamma >= 0.5)
+    return out
+
+
 def _block_stats(
     v: np.ndarray, n_boot: int, seed: int, level: float, chunk: int = 256
 ) -> dict[str, np.ndarray]:
@@ -56,7 +93,7 @@ def _block_stats(
         with blas_controller().limit(limits=1, user_api="blas"):
             for start in range(0, g, chunk):
                 means = v[start : start + chunk] @ counts
-                ci[:, start : start + chunk] = np.quantile(means, tails, axis=1)
+                ci[:, start : start + chunk] = row_quantiles(means, tails)
     return {"n": np.full(g, n), "mean": v.mean(axis=1), "std": std, "p5": q[0], "p50": q[1],
             "p95": q[2], "ci_low": ci[0], "ci_high": ci[1]}
 

@@ -113,7 +113,7 @@ def _same_grid_cube(
            for c in grid_cols):
         return None
     theta = grid.get("theta", np.zeros(len(grid["x"])))
-    order = np.lexsort((grid["y"], grid["x"], theta))
+    order = _grid_order(theta, grid["x"], grid["y"])
     n_t = len(np.unique(theta))
     shape = (n_t, len(order) // n_t)
     x, y, t = (v[order].reshape(shape) for v in (grid["x"], grid["y"], theta))
@@ -127,6 +127,15 @@ def _same_grid_cube(
     return Cube(meta=pd.DataFrame({"job_id": ids}),
                 theta=t[:, 0] if "theta" in grid else np.array([np.nan]),
                 x=x[0], y=y[0], values=values)
+
+
+def _grid_order(theta: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The rows in (theta, x, y) order: ``np.lexsort((y, x, theta))``, found without a sort
+    when the rows are in that order already (as the store writes them)."""
+    dt, dx, dy = np.diff(theta), np.diff(x), np.diff(y)
+    if np.all((dt > 0) | ((dt == 0) & ((dx > 0) | ((dx == 0) & (dy >= 0))))):
+        return np.arange(theta.size)  # a stable sort of sorted rows keeps them
+    return np.lexsort((y, x, theta))
 
 
 def _column_values(col: pa.ChunkedArray) -> np.ndarray:
