@@ -23,7 +23,12 @@ from campaign.analysis.amplification import amplification
 from campaign.analysis.critical import critical_orientations
 from campaign.analysis.design import design_moments, wood_armer_bound
 from campaign.analysis.factors import job_factors, node_daf
-from campaign.analysis.statistics import bootstrap_mean_ci, grouped_statistics, seed_statistics
+from campaign.analysis.statistics import (
+    bootstrap_mean_ci,
+    grouped_statistics,
+    row_quantiles,
+    seed_statistics,
+)
 from campaign.engine import build_model, crossing_response, envelopes_from_outputs
 from campaign.physics.moments.planes import plane_moments, wood_armer_envelopes
 from campaign.physics.params import PlateParams, RoadParams, SolverParams, TruckParams
@@ -229,6 +234,22 @@ def test_bootstrap_cis_do_not_depend_on_the_blas_threads_of_the_process():
             runs.append(grouped_statistics(values.ravel(), codes, 361))
     for k in runs[0]:
         np.testing.assert_array_equal(runs[0][k], runs[1][k])
+
+
+@pytest.mark.parametrize("q", [[0.025, 0.975], [(1 - 0.95) / 2, (1 + 0.95) / 2], [0.0, 0.5, 1.0],
+                               [0.3, 0.999]])
+def test_row_quantiles_are_numpys_linear_quantiles_bit_for_bit(q):
+    # The bootstrap's confidence limits come from one sort of each row of means; they must be
+    # numpy's own (the statistics tables are the same whichever computes them): samples of a
+    # bootstrap's size and small ones, with ties, and a row with a NaN (left to numpy).
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 7, 20, 101, 2000):
+        values = rng.normal(1.1, 0.05, (40, n))
+        values[::3] = np.round(values[::3], 2)
+        got, want = row_quantiles(values, q), np.quantile(values, q, axis=1)
+        assert got.shape == want.shape and got.tobytes() == want.tobytes()
+    values[0, 1] = np.nan
+    np.testing.assert_array_equal(row_quantiles(values, q), np.quantile(values, q, axis=1))
 
 
 # --- design moments ---------------------------------------------------------------------------
