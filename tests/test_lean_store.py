@@ -113,6 +113,18 @@ def test_lean_files_are_small(stores):
     assert all(pq.read_metadata(p).num_rows == 49 * 180 for p in static)  # kept whole
 
 
+def test_lean_files_the_same_whatever_jobs(stores, tmp_path):
+    # one process encodes a lean crossing's files in its writer thread (its static reference
+    # found in the job's thread), two workers encode them where the jobs ran: the same bytes
+    assert api.launch(_config("lean"), jobs=2, seeds=SEEDS, store=tmp_path / "two",
+                      progress=False).ok
+    one = sorted(p.relative_to(stores["lean"]) for p in stores["lean"].glob("*/kind=*/*.parquet"))
+    two = sorted(p.relative_to(tmp_path / "two") for p in (tmp_path / "two").glob("*/kind=*/*"))
+    assert one == two and len(one) == 2 * (2 * SEEDS + 2)
+    for f in one:
+        assert (stores["lean"] / f).read_bytes() == (tmp_path / "two" / f).read_bytes(), f
+
+
 def test_verify_compact_and_xarray(stores, tmp_path):
     lean = tmp_path / "lean"
     shutil.copytree(stores["lean"], lean)

@@ -52,6 +52,10 @@ class Envelopes:
 
     def nodes_frame(self) -> pd.DataFrame:
         """One row per node: x, y (m), ``<component>_max``/``_min`` and ``wa_*`` (kN m/m)."""
+        return pd.DataFrame(self.nodes_columns())
+
+    def nodes_columns(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`nodes_frame`, as arrays (no copy)."""
         cols: dict[str, np.ndarray] = {"x": self.node_x, "y": self.node_y}
         for name in COMPONENTS:
             if name in self.extremes:
@@ -60,19 +64,21 @@ class Envelopes:
                 cols[f"{name}_min"] = lo
         for name, values in self.wood_armer.items():
             cols[f"wa_{name}"] = values
-        return pd.DataFrame(cols)
+        return cols
 
     def planes_frame(self) -> pd.DataFrame:
         """One row per (node, theta): x, y (m), theta (deg), mn/mnt max/min (kN m/m)."""
+        return pd.DataFrame(self.planes_columns())
+
+    def planes_columns(self) -> dict[str, np.ndarray]:
+        """The columns of :meth:`planes_frame`, as arrays (theta-major rows)."""
         n_t = self.theta_deg.shape[0]
-        return pd.DataFrame(
-            {
-                "x": np.tile(self.node_x, n_t),
-                "y": np.tile(self.node_y, n_t),
-                "theta": np.repeat(self.theta_deg.astype(np.int16), self.n_nodes),
-                "mn_max": self.mn_max.ravel(),
-                "mn_min": self.mn_min.ravel(),
-                "mnt_max": self.mnt_max.ravel(),
-                "mnt_min": self.mnt_min.ravel(),
-            }
-        )
+        return {
+            "x": np.tile(self.node_x, n_t),
+            "y": np.tile(self.node_y, n_t),
+            "theta": np.repeat(self.theta_deg.astype(np.int16), self.n_nodes),
+            "mn_max": self.mn_max.ravel(),
+            "mn_min": self.mn_min.ravel(),
+            "mnt_max": self.mnt_max.ravel(),
+            "mnt_min": self.mnt_min.ravel(),
+        }

@@ -103,6 +103,10 @@ class JobResult:
         Of a done job run by a launch: its data files, Parquet-encoded where it ran (part name
         -> :class:`campaign.store.writing.EncodedPart`), so the writing process only stores
         bytes; None: the writer encodes them.
+    lean_reference : campaign.run.lean_rows.Reference or None
+        Of a done crossing for a lean store run by a one-process launch: the static it is
+        compared with, found in the thread that ran it, so that the writer thread encodes its
+        files (:func:`campaign.run.lean_rows.with_reference`); else None.
     """
 
     job: Job
@@ -118,6 +122,7 @@ class JobResult:
     flags: tuple[str, ...] = ()
     encoded: dict[str, Any] | None = None
     static_envelopes: Envelopes | None = None
+    lean_reference: Any = None
 
 
 _MODELS: OrderedDict[tuple, Any] = OrderedDict()
@@ -186,7 +191,7 @@ def apply_finish(result: JobResult, finish: Callable[[JobResult], JobResult] | N
         return finish(result)
     except Exception as exc:
         return dataclasses.replace(result, status="failed", envelopes=None,
-                                   static_envelopes=None, flags=(),
+                                   static_envelopes=None, lean_reference=None, flags=(),
                                    fault=exception_fault(exc),
                                    reason=one_line(f"{type(exc).__name__}: {exc}"))
 

@@ -28,7 +28,8 @@ from campaign.errors import ConfigError, StoreWriteError
 from campaign.run import until_ci as precision
 from campaign.run.execute import JobResult, apply_finish
 from campaign.run.job import Job
-from campaign.run.local import Backend, LocalBackend, run_jobs
+from campaign.run.lean_rows import with_reference
+from campaign.run.local import Backend, Finish, LocalBackend, run_jobs
 from campaign.run.plan import Plan, make_plan
 from campaign.run.record import encode_files, job_record, row_keys, store_meta, value_frames
 from campaign.run.security import TlsFiles
@@ -203,10 +204,11 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
 
     created = not st.root.exists()
     lean = plan.config.storage.planes == LEAN
-    # The jobs run in this process: a full store's files are encoded in the writer thread. Not
-    # a lean one's: its encoding may run a static analysis, whose one-BLAS-thread limit and
-    # model cache are the process's, so it runs where the jobs run (campaign.run.lean_rows).
-    in_loop = where.type == "local" and n_jobs == 1 and not lean
+    # The jobs run in this process: their files are encoded in the writer thread. A lean
+    # crossing's encoding needs its static reference, which may take a static analysis (whose
+    # one-BLAS-thread limit and model cache are the process's): it is found where the jobs run
+    # (campaign.run.lean_rows.with_reference), the encoding then needs no analysis.
+    in_loop = where.type == "local" and n_jobs == 1
     with _write_errors(st, written, todo), st.lock():
         try:
             with open_backend(where, n_jobs, tls) as runner:  # connected before writing anything
@@ -231,7 +233,7 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
                     log.info("%d jobs to run, %d already done", len(new), len(batch) - len(new))
                     with ResultWriter(write) as writer:  # each write overlaps the next job
                         run_jobs(new, writer, progress=progress, backend=runner,
-                                 finish=None if in_loop else encode)
+                                 finish=_here(in_loop, lean, encode))
                     batch = more.next_jobs() if more is not None else []
             table.write()
             st.tidy()
@@ -240,6 +242,15 @@ def _run(plan: Plan, st: Store, where: BackendConfig, n_jobs: int, *, new_store:
                 shutil.rmtree(st.root, ignore_errors=True)
             raise
     return todo, failures, planned
+
+
+def _here(in_loop: bool, lean: bool, encode: Finish) -> Finish | None:
+    """What is applied to a done result where its job ran: its encoding (``encode``) where
+    the jobs run in worker processes; in this process, only a lean crossing's static reference
+    (the writer thread encodes)."""
+    if not in_loop:
+        return encode
+    return with_reference if lean else None
 
 
 @contextlib.contextmanager

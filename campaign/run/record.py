@@ -14,6 +14,7 @@ import functools
 from datetime import datetime, timezone
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import pandas as pd
 
 from campaign.columns import (
@@ -93,17 +94,23 @@ def value_frames(result: JobResult, lean: bool = False) -> dict[str, pd.DataFram
     for a job with its own static, 'static_envelopes' and 'static_planes' (the static
     analysis of the same vehicle on the same bridge and path; same columns). ``lean``: a
     crossing's 'planes' holds the rows of :mod:`campaign.store.lean` only."""
-    if lean and result.job.kind == TOTAL:
-        from campaign.run.lean_rows import lean_planes_frame, reference_static
+    return {part: pd.DataFrame(cols) for part, cols in value_tables(result, lean).items()}
 
-        planes = lean_planes_frame(result.envelopes, reference_static(result))
+
+def value_tables(result: JobResult, lean: bool = False) -> dict[str, dict[str, np.ndarray]]:
+    """The tables of :func:`value_frames` as columns (name -> array), without pandas."""
+    if lean and result.job.kind == TOTAL:
+        from campaign.run.lean_rows import lean_planes_columns, reference_static
+
+        ref = reference_static(result)
+        planes = lean_planes_columns(result.envelopes, ref.static, ref.picks)
     else:
-        planes = result.envelopes.planes_frame()
-    frames = {"envelopes": result.envelopes.nodes_frame(), "planes": planes}
+        planes = result.envelopes.planes_columns()
+    tables = {"envelopes": result.envelopes.nodes_columns(), "planes": planes}
     if result.static_envelopes is not None:
-        frames[OWN_STATIC_FRAMES["envelopes"]] = result.static_envelopes.nodes_frame()
-        frames[OWN_STATIC_FRAMES["planes"]] = result.static_envelopes.planes_frame()
-    return frames
+        tables[OWN_STATIC_FRAMES["envelopes"]] = result.static_envelopes.nodes_columns()
+        tables[OWN_STATIC_FRAMES["planes"]] = result.static_envelopes.planes_columns()
+    return tables
 
 
 def encode_files(result: JobResult, schemas: dict[str, pa.Schema], lean: bool = False
@@ -115,8 +122,8 @@ def encode_files(result: JobResult, schemas: dict[str, pa.Schema], lean: bool = 
     writing)."""
     job = result.job
     head = {"job_id": job.job_id, "kind": job.kind, OWN_STATIC: job.own_static}
-    parts = encode_parts(head, row_keys(job), value_frames(result, lean), schemas)
-    return dataclasses.replace(result, encoded=parts)
+    parts = encode_parts(head, row_keys(job), value_tables(result, lean), schemas)
+    return dataclasses.replace(result, encoded=parts, lean_reference=None)
 
 
 def static_id(job: Job) -> str:

@@ -6,10 +6,11 @@ The store knows nothing of physics: its tables' value columns come from :mod:`ca
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
+import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -110,9 +111,18 @@ def table_schema(table: str, swept: dict[str, str] | None = None) -> pa.Schema:
     return pa.schema(fields[:at] + extra + fields[at:])
 
 
-def to_arrow(frame: pd.DataFrame, keys: dict[str, Any], schema: pa.Schema) -> pa.Table:
-    """Table of ``schema``: key columns repeated, values from ``frame``, absent ones null."""
-    n = len(frame)
+Columns = Mapping[str, np.ndarray] | pd.DataFrame
+"""A job's value table: column name -> values (one per row), or a frame of them."""
+
+
+def to_arrow(frame: Columns, keys: dict[str, Any], schema: pa.Schema) -> pa.Table:
+    """Table of ``schema``: key columns repeated, values from ``frame``, absent ones null.
+
+    NaN in a value column is null: a value not kept (the planes of a lean crossing,
+    :mod:`campaign.store.lean`).
+    """
+    values = _value_arrays(frame)
+    n = len(next(iter(values.values()))) if values else len(frame)
     columns = []
     for fld in schema:
         if fld.name in keys:
@@ -121,13 +131,19 @@ def to_arrow(frame: pd.DataFrame, keys: dict[str, Any], schema: pa.Schema) -> pa
                 columns.append(pa.nulls(n, fld.type))
             else:
                 columns.append(pa.repeat(pa.scalar(_typed(value, fld.type), fld.type), n))
-        elif fld.name in frame.columns:
-            # NaN is null: a value not kept (the planes of a lean crossing, campaign.store.lean)
-            values = pa.array(frame[fld.name].to_numpy(), from_pandas=True)
-            columns.append(values.cast(fld.type, safe=False))
+        elif fld.name in values:
+            array = pa.array(values[fld.name], from_pandas=True)
+            columns.append(array.cast(fld.type, safe=False))
         else:
             columns.append(pa.nulls(n, fld.type))
     return pa.Table.from_arrays(columns, schema=schema)
+
+
+def _value_arrays(frame: Columns) -> dict[str, np.ndarray]:
+    """The columns of a value table as numpy arrays."""
+    if isinstance(frame, pd.DataFrame):
+        return {c: frame[c].to_numpy() for c in frame.columns}
+    return {c: np.asarray(v) for c, v in frame.items()}
 
 
 def _typed(value: Any, typ: pa.DataType) -> Any:

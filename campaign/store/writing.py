@@ -23,7 +23,7 @@ from campaign.columns import KINDS, TABLES, job_parts, own_static_part, part_nam
 from campaign.store.atomic import atomic_write_bytes, fsync_dir
 from campaign.store.checksums import digest_bytes
 from campaign.store.compacted import read_manifest, visible_files
-from campaign.store.layout import json_default, to_arrow, write_parquet
+from campaign.store.layout import Columns, json_default, to_arrow, write_parquet
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -40,7 +40,7 @@ class EncodedPart(NamedTuple):
 
 
 def encode_parts(record: dict[str, Any], keys: dict[str, Any],
-                 frames: dict[str, pd.DataFrame], schemas: dict[str, pa.Schema]
+                 frames: dict[str, Columns], schemas: dict[str, pa.Schema]
                  ) -> dict[str, EncodedPart]:
     """The Parquet files of a done job, encoded in memory (no I/O: any process may do it, e.g.
     the worker that ran the job).
@@ -51,7 +51,7 @@ def encode_parts(record: dict[str, Any], keys: dict[str, Any],
         Needs ``job_id`` and ``kind`` (and ``own_static`` True for a total job that stores its
         own static envelopes).
     keys, frames
-        As for :func:`write_done`.
+        As for :func:`write_done` (a frame may also be a mapping of column name -> array).
     schemas : dict
         Table -> the store's schema of its files (:meth:`campaign.store.Store.schema`).
 
