@@ -137,14 +137,24 @@ def _interval(values: np.ndarray, level: float) -> np.ndarray:
         return np.nanquantile(values, tails, axis=0)
 
 
+RESAMPLE_VALUES = 1 << 18
+"""Values of the resamples formed at a time by :func:`resamples` (2 MB of indices)."""
+
+
 def resamples(sample: np.ndarray, n_boot: int, seed: int) -> np.ndarray:
     """(n_boot, n) bootstrap resamples of ``sample`` (given in crossing order), each sorted:
     the resamples of the summary's interval of the mean (:func:`boot_counts`)."""
     n = sample.size
     order = np.argsort(sample, kind="stable")
-    counts = boot_counts(n, n_boot, seed)[:, order]
-    idx = np.repeat(np.tile(np.arange(n), n_boot), counts.ravel()).reshape(n_boot, n)
-    return sample[order][idx]
+    counts, ordered = boot_counts(n, n_boot, seed), sample[order]
+    out = np.empty((n_boot, n))
+    rows = max(1, RESAMPLE_VALUES // max(1, n))  # a few rows at a time: small temporaries
+    positions = np.arange(n)
+    for start in range(0, n_boot, rows):
+        block = counts[start : start + rows, order]
+        idx = np.repeat(np.tile(positions, len(block)), block.ravel())
+        out[start : start + len(block)] = ordered[idx].reshape(len(block), n)
+    return out
 
 
 def sample_extremes(

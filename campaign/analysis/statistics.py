@@ -28,10 +28,14 @@ NORMAL_95 = 1.645
 def boot_counts(n: int, n_boot: int, seed: int) -> np.ndarray:
     """(n_boot, n) resampling counts, one bootstrap sample of size n a row; seeded by (seed, n).
 
-    The same (n, n_boot, seed) always gives the same counts (kept for reuse: read-only).
+    The same (n, n_boot, seed) always gives the same counts (kept for reuse: read-only), held
+    in the smallest unsigned integer type that holds n (a count is at most n: uint16 below
+    65,536 seeds, a quarter of the generator's int64), so the cache grows by 2 bytes per
+    resample and seed.
     """
     rng = np.random.default_rng([seed, n])
     counts = rng.multinomial(n, np.full(n, 1.0 / n), size=n_boot)
+    counts = counts.astype(np.min_scalar_type(n), copy=False)
     counts.flags.writeable = False
     return counts
 
