@@ -254,3 +254,35 @@ def test_a_beam_is_assessed_on_its_moment_over_the_given_breadth(tmp_path):
     design = 1.35 * mid["m_permanent"]
     assert mid["rf_code"] == pytest.approx(
         (mid["capacity"] - design) / (1.35 * 1.26 * mid["m_traffic_static"]), rel=1e-5)
+
+
+def test_the_small_tables_agree_with_the_node_rows(stats):
+    """assessment_governing is the first smallest finite RF of each action over the node rows
+    (and over theta 0 and 90 degrees); assessment_figures holds the per-node smallest
+    rf_campaign and the RF of each action against theta at the governing node and face;
+    assessment_exceedance holds the fits of the crossings' margins."""
+    from campaign.analysis.rating import exceedance
+
+    a, gov = stats.assessment, stats.assessment_governing.set_index("action")
+    for action in ("rf_code", "rf_campaign", "rf_total"):
+        row = a.loc[a[action].idxmin()]
+        g = gov.loc[action]
+        assert (g["rf"], g["x"], g["y"], g["theta"], g["face"]) == (
+            row[action], row["x"], row["y"], row["theta"], row["face"])
+        axes = a[a["theta"].isin([0, 90])]
+        assert g["rf_axes"] == axes[action].min()
+    fig = stats.assessment_figures
+    low = a.groupby(["x", "y"])["rf_campaign"].min()
+    got = fig[fig["kind"] == "map"].set_index(["x", "y"])["rf_campaign"]
+    np.testing.assert_array_equal(got.sort_index().to_numpy(), low.sort_index().to_numpy())
+    g = gov.loc["rf_campaign"]
+    at = a[(a["x"] == g["x"]) & (a["y"] == g["y"]) & (a["face"] == g["face"])]
+    curve = fig[fig["kind"] == "theta"]
+    np.testing.assert_array_equal(curve["theta"].to_numpy(), np.sort(at["theta"].to_numpy()))
+    np.testing.assert_array_equal(curve["rf_total"].to_numpy(),
+                                  at.sort_values("theta")["rf_total"].to_numpy())
+    fits = stats.assessment_exceedance.set_index("method")
+    margins = stats.assessment_crossings["margin"].to_numpy(float)
+    assert fits.loc["gev", "p"] == exceedance(margins, 1.0e6)["p"] or (
+        np.isnan(fits.loc["gev", "p"]) and np.isnan(exceedance(margins, 1.0e6)["p"]))
+    assert fits.loc["gumbel", "n_crossings"] == len(margins) == 4

@@ -2,10 +2,10 @@
 campaign's dynamic allowance, the longitudinal/transverse-only check beside them, a map and a
 theta sweep of the governing scenario, and the probability that a crossing exceeds the capacity.
 
-The section reads ``stats/assessment_governing.parquet`` (per scenario and traffic action, the
-governing rating factor), the rows of the governing scenario from ``stats/assessment.parquet``
-(one row per scenario, node, plane and face: one scenario's rows at most) and
-``stats/assessment_crossings.parquet`` (one row per crossing) whole.
+The section reads the small tables the statistics made for it: ``assessment_governing`` (per
+scenario and traffic action, the governing rating factor), ``assessment_figures`` (what its two
+figures draw) and ``assessment_exceedance`` (per scenario, the fitted probabilities), never the
+row per node, plane and face of ``assessment``; the report's process imports no scipy.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import pandas as pd
 import pyarrow.parquet as pq
 from matplotlib.figure import Figure
 
-from campaign.analysis.rating import exceedance, factor_set
+from campaign.analysis.rating import factor_set
 from campaign.columns import scenario_columns
 from campaign.config.assessment_block import AssessmentConfig
 from campaign.report import page
@@ -29,8 +29,6 @@ from campaign.report.groups import ReportFigure
 ACTIONS = {"rf_code": "code allowance", "rf_campaign": "campaign FDAF",
            "rf_total": "characteristic total"}
 """The three traffic actions of a rating factor and their labels."""
-READ = ("x", "y", "theta", "face", *ACTIONS)
-"""The columns of ``assessment.parquet`` the figures read."""
 
 
 def governing(path: Path) -> pd.DataFrame:
@@ -43,20 +41,14 @@ def governing(path: Path) -> pd.DataFrame:
                              "action" else c, ignore_index=True)
 
 
-def scenario_rows(path: Path, keys: dict) -> pd.DataFrame:
-    """Every row of one scenario: the key columns of each row group are read, and the other
-    columns of the row groups holding some of its rows (the statistics write a scenario's rows
-    together)."""
-    pf = pq.ParquetFile(path)
-    parts = []
-    for i in range(pf.metadata.num_row_groups):
-        frame = pf.read_row_group(i, columns=list(keys)).to_pandas()
-        mask = np.ones(len(frame), dtype=bool)
-        for k, v in keys.items():
-            mask &= (frame[k].isna() if pd.isna(v) else frame[k] == v).to_numpy()
-        if mask.any():
-            parts.append(pf.read_row_group(i, columns=list(READ)).to_pandas()[mask])
-    return pd.concat(parts, ignore_index=True)
+def figure_rows(path: Path, keys: dict) -> pd.DataFrame:
+    """One scenario's rows of ``assessment_figures.parquet`` (small: a row per node and per
+    plane)."""
+    frame = pd.read_parquet(path)
+    mask = np.ones(len(frame), dtype=bool)
+    for k, v in keys.items():
+        mask &= (frame[k].isna() if pd.isna(v) else frame[k] == v).to_numpy()
+    return frame[mask]
 
 
 MAP_FIGURE, THETA_FIGURE = "assessment_rf_map.png", "assessment_rf_theta.png"
@@ -100,10 +92,10 @@ def draw_rf_theta(at: pd.DataFrame, where: dict) -> Figure:
 
 def _figures(rows: pd.DataFrame, where: pd.Series) -> tuple[ReportFigure, ...]:
     """The map of the smallest RF (campaign FDAF) over theta and faces at every node, and the RF
-    of each action against theta at the governing node and face, as recipes."""
-    low = rows.groupby(["x", "y"], sort=True)["rf_campaign"].min().reset_index()
-    at = rows[(rows["x"] == where["x"]) & (rows["y"] == where["y"])
-              & (rows["face"] == where["face"])].sort_values("theta")
+    of each action against theta at the governing node and face, as recipes (``rows``: the
+    scenario's :func:`figure_rows`)."""
+    low = rows.loc[rows["kind"] == "map", ["x", "y", "rf_campaign"]].reset_index(drop=True)
+    at = rows[rows["kind"] == "theta"]
     spot = {k: where[k] for k in ("x", "y", "face")}
     return (
         ReportFigure(MAP_FIGURE, "Smallest rating factor (campaign FDAF) over every plane and "
@@ -166,21 +158,21 @@ def _overall(gov: pd.DataFrame, keys: list[str], block: AssessmentConfig) -> str
             f"{axes['rf_total']:.2f}.")
 
 
-def _probability(crossings: pd.DataFrame, keys: list[str], block: AssessmentConfig
+def _probability(fits: pd.DataFrame, keys: list[str], block: AssessmentConfig
                  ) -> tuple[str, list[str]]:
-    """The table of exceedance probabilities per scenario (GEV and Gumbel fits), and the
-    sentences of the worst scenario and of what the probability leaves out."""
+    """The table of exceedance probabilities per scenario (the GEV and Gumbel fits of
+    ``assessment_exceedance``), and the sentences of the worst scenario and of what the
+    probability leaves out."""
     rows, worst = [], None
     n = block.crossings
-    for _, g in crossings.groupby(keys, dropna=False, sort=True, observed=True):
-        margins = g["margin"].to_numpy(float)
-        e, gum = exceedance(margins, n), exceedance(margins, n, method="gumbel")
-        label = scenario_label(g.iloc[0], keys)
-        rows.append([label, len(g), f"{np.nanmin(margins):.3f}", f"{e['p']:.2e}",
+    for _, g in fits.groupby(keys, dropna=False, sort=True, observed=True):
+        e, gum = (g[g["method"] == m].iloc[0] for m in ("gev", "gumbel"))
+        label = scenario_label(e, keys)
+        rows.append([label, int(e["n_crossings"]), f"{e['margin_min']:.3f}", f"{e['p']:.2e}",
                      f"[{e['p_low']:.2e}, {e['p_high']:.2e}]", f"{e['p_n']:.2e}",
                      f"{e['margin_bound']:.2f}", f"{gum['p']:.2e}", f"{gum['p_n']:.2e}",
                      f"{gum['beta']:.2f}"])
-        rank = (e["p"], gum["p"], -np.nanmin(margins))
+        rank = (e["p"], gum["p"], -e["margin_min"])
         if worst is None or rank > worst[0]:
             worst = (rank, label, e, gum)
     head = ["Scenario", "Crossings", "Smallest margin", "p one crossing (GEV)", "its 95 % CI",
@@ -212,8 +204,8 @@ def _probability(crossings: pd.DataFrame, keys: list[str], block: AssessmentConf
 def assessment_section(stats_dir: Path, block: AssessmentConfig) -> AssessmentSection | None:
     """The section (its figures still to draw), or None when the statistics hold no
     assessment rows."""
-    path, cpath = stats_dir / "assessment.parquet", stats_dir / "assessment_crossings.parquet"
-    gpath = stats_dir / "assessment_governing.parquet"
+    gpath, epath, fpath = (stats_dir / f"assessment_{name}.parquet"
+                           for name in ("governing", "exceedance", "figures"))
     if not gpath.is_file() or pq.ParquetFile(gpath).metadata.num_rows == 0:
         return None
     gov = governing(gpath)
@@ -231,7 +223,7 @@ def assessment_section(stats_dir: Path, block: AssessmentConfig) -> AssessmentSe
     table = page.table(head, rows, [False, False, True, True, True, False, True, True])
     camp = gov[gov["action"] == "rf_campaign"]
     worst = camp.loc[camp["rf"].idxmin()]
-    figs = _figures(scenario_rows(path, {k: worst[k] for k in keys}), worst)
+    figs = _figures(figure_rows(fpath, {k: worst[k] for k in keys}), worst)
     note = page.paragraph(
         f"RF = (m_n* − γ_G m_G,n) / (γ_Q m_Q,n) on every node, plane θ and face, with "
         f"m_n* = m_x* cos²θ + m_y* sin²θ (the study's equation (10) with m_xy = 0), the "
@@ -244,10 +236,10 @@ def assessment_section(stats_dir: Path, block: AssessmentConfig) -> AssessmentSe
         f"{block.quantile:g} quantile of the total moment over the crossings at that node and "
         "plane.")
     prob = ""
-    if cpath.is_file():
-        crossings = pd.read_parquet(cpath)
-        if not crossings.empty:
-            ptable, text = _probability(crossings, keys, block)
+    if epath.is_file():
+        fits = pd.read_parquet(epath)
+        if not fits.empty:
+            ptable, text = _probability(fits, keys, block)
             prob = "".join(page.paragraph(t) for t in text) + ptable
     lead = page.paragraph(_overall(gov, keys, block))
     per = page.details("The governing result of each scenario", "".join(parts))

@@ -33,6 +33,7 @@ from campaign.analysis.rating import (
     FACE_SIGN,
     FACES,
     design_permanent,
+    exceedance,
     factor_set,
     fold_largest,
     margins,
@@ -49,7 +50,8 @@ from campaign.physics.params import BeamParams, PlateParams
 from campaign.stats.layer_process import layer_moments
 from campaign.stats.store_reader import done_records_of
 
-TABLES = ("assessment", "assessment_crossings", "assessment_governing")
+TABLES = ("assessment", "assessment_crossings", "assessment_governing",
+          "assessment_exceedance", "assessment_figures")
 """The tables this module writes to ``stats/``."""
 ACTIONS = ("rf_code", "rf_campaign", "rf_total")
 """The rating factors of the three traffic actions (``assessment_governing``'s ``action``)."""
@@ -246,10 +248,13 @@ class AssessmentReduction:
         cross = pd.concat(self.crossings, ignore_index=True) if self.crossings else None
         out: dict[str, pd.DataFrame | None] = {
             "assessment_crossings": None if cross is None else pd.DataFrame(
-                {**_key_columns(keys, len(cross)), **{c: cross[c] for c in cross.columns}})}
+                {**_key_columns(keys, len(cross)), **{c: cross[c] for c in cross.columns}}),
+            "assessment_exceedance": None if cross is None else exceedance_rows(
+                keys, cross["margin"].to_numpy(float), self.block.crossings)}
         s = self.shared
         if s is None or not self.top:
-            return {**out, "assessment": None, "assessment_governing": None}
+            return {**out, "assessment": None, "assessment_governing": None,
+                    "assessment_figures": None}
         f = factor_set(self.block.factors)
         kind = "plane" if s.planes else "beam"
         n_t, n_n = s.theta.size, s.x.size
@@ -283,7 +288,8 @@ class AssessmentReduction:
         columns = {**_key_columns(keys, n), **{k: np.concatenate(v) for k, v in parts.items()}}
         columns["face"] = pd.array(columns["face"], dtype="str")
         return {**out, "assessment": pd.DataFrame(columns, copy=False),
-                "assessment_governing": governing_rows(keys, columns)}
+                "assessment_governing": (gov := governing_rows(keys, columns)),
+                "assessment_figures": figure_rows(keys, columns, gov, n_n)}
 
     def _fdaf(self, factors: pd.DataFrame, moment: str, n_boot: int,
               seed: int) -> tuple[float, float]:
@@ -300,6 +306,58 @@ class AssessmentReduction:
             return value, np.nan
         boot = np.quantile(resamples(sample, n_boot, seed), q, axis=1)
         return value, float(_interval(boot, 0.95)[1])
+
+
+def exceedance_rows(keys: dict[str, Any], margins: np.ndarray, crossings: float
+                    ) -> pd.DataFrame:
+    """The ``assessment_exceedance`` rows of a scenario: per fit (``method`` 'gev', 'gumbel')
+    the probability that a crossing's margin is below 1 (:func:`~campaign.analysis.rating.
+    exceedance`: ``p`` with its interval, over ``crossings`` crossings, the reliability
+    indices), with ``n_crossings`` and ``margin_min``, the crossings' count and smallest
+    margin."""
+    low = float(np.nanmin(margins)) if (~np.isnan(margins)).any() else np.nan
+    return pd.DataFrame([{**keys, **exceedance(margins, crossings, method=m),
+                          "n_crossings": margins.size, "margin_min": low}
+                         for m in ("gev", "gumbel")])
+
+
+def figure_rows(keys: dict[str, Any], rows: dict[str, Any], governing: pd.DataFrame,
+                n_nodes: int) -> pd.DataFrame | None:
+    """The ``assessment_figures`` rows of a scenario: ``kind`` 'map', per node the smallest
+    ``rf_campaign`` over every plane and both faces (NaN where no plane is loaded); ``kind``
+    'theta', per plane the three rating factors at the node and face where ``rf_campaign``
+    governs (None without a governing ``rf_campaign``).
+
+    Parameters
+    ----------
+    keys, rows : dict
+        As for :func:`governing_rows` (``rows`` in the table's order: per face, theta-major
+        over the nodes).
+    governing : DataFrame
+        :func:`governing_rows` of the same rows.
+    n_nodes : int
+    """
+    best = governing[governing["action"] == "rf_campaign"]
+    if best.empty:
+        return None
+    where = best.iloc[0]
+    camp = np.asarray(rows["rf_campaign"], float).reshape(-1, n_nodes)  # (faces x T, N)
+    low = np.fmin.reduce(camp, axis=0)  # NaN only where every plane and face is NaN
+    x, y = (np.asarray(rows[k][:n_nodes], float) for k in ("x", "y"))
+    at = np.flatnonzero((np.asarray(rows["x"]) == where["x"]) & (np.asarray(rows["y"]) ==
+                        where["y"]) & (np.asarray(rows["face"]) == where["face"]))
+    theta = np.asarray(rows["theta"], float)[at]
+    at = at[np.argsort(theta, kind="stable")]
+    cols = {**{k: [v] * (n_nodes + at.size) for k, v in keys.items()},
+            "kind": ["map"] * n_nodes + ["theta"] * at.size,
+            "x": np.r_[x, np.full(at.size, where["x"])],
+            "y": np.r_[y, np.full(at.size, where["y"])],
+            "theta": np.r_[np.full(n_nodes, np.nan), np.sort(theta)],
+            "face": [None] * n_nodes + [where["face"]] * at.size}
+    for action in ACTIONS:
+        v = np.asarray(rows[action], float)[at]
+        cols[action] = np.r_[low if action == "rf_campaign" else np.full(n_nodes, np.nan), v]
+    return pd.DataFrame(cols)
 
 
 def governing_rows(keys: dict[str, Any], rows: dict[str, Any]) -> pd.DataFrame:

@@ -84,9 +84,11 @@ class StatsTables:
     extremes : :func:`~campaign.analysis.extreme_values.extreme_value_table` per scenario:
     empirical,
         Gumbel and GEV 95th and 99th percentiles of the FDAF with bootstrap intervals.
-    assessment, assessment_crossings, assessment_governing : rating factors per node, plane
-        and face, each crossing's smallest margin, and per scenario and traffic action the
-        smallest rating factor and where it is (:mod:`campaign.stats.assessment_stream`; empty
+    assessment, assessment_crossings, assessment_governing, assessment_exceedance,
+    assessment_figures : rating factors per node, plane and face, each crossing's smallest
+        margin, per scenario and traffic action the smallest rating factor and where it is,
+        per scenario and fit the probability that a crossing exceeds the capacity, and what
+        the report's assessment figures draw (:mod:`campaign.stats.assessment_stream`; empty
         without an ``assessment`` block).
     key : str
         Hash of the finished job ids and the parameters the tables were computed from.
@@ -103,6 +105,8 @@ class StatsTables:
     assessment: pd.DataFrame = field(default_factory=pd.DataFrame)
     assessment_crossings: pd.DataFrame = field(default_factory=pd.DataFrame)
     assessment_governing: pd.DataFrame = field(default_factory=pd.DataFrame)
+    assessment_exceedance: pd.DataFrame = field(default_factory=pd.DataFrame)
+    assessment_figures: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 def table_names() -> list[str]:
