@@ -96,12 +96,17 @@ def _write(writer: pq.ParquetWriter, pieces: Iterable[pa.Table], tap: Tap | None
             tap(piece)
 
 
+COPY_ROWS = 1 << 15
+"""Rows of a spooled part the report's process reads and writes at a time (about 3 MB of the
+widest table, ``assessment``)."""
+
+
 def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
-    """A spooled part's rows, a row group at a time, cast to the table's schema."""
+    """A spooled part's rows, ``COPY_ROWS`` at a time, cast to the table's schema."""
     pf = pq.ParquetFile(path)
     try:
-        for i in range(pf.num_row_groups):
-            yield pf.read_row_group(i).cast(schema)
+        for batch in pf.iter_batches(COPY_ROWS):
+            yield pa.Table.from_batches([batch]).cast(schema)
     finally:
         pf.close()
 
