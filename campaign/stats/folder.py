@@ -102,10 +102,11 @@ widest table, ``assessment``)."""
 
 
 def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
-    """A spooled part's rows, ``COPY_ROWS`` at a time, cast to the table's schema."""
+    """A spooled part's rows, ``COPY_ROWS`` (at most ``PART_ROWS``) at a time, cast to the
+    table's schema."""
     pf = pq.ParquetFile(path)
     try:
-        for batch in pf.iter_batches(COPY_ROWS):
+        for batch in pf.iter_batches(min(COPY_ROWS, PART_ROWS)):
             yield pa.Table.from_batches([batch]).cast(schema)
     finally:
         pf.close()
