@@ -208,6 +208,17 @@ def _vehicle_block(m: np.ndarray, k_v: np.ndarray, c_v: np.ndarray, e: np.ndarra
 
 
 @jit
+def _first_states(n_s: int, x0: np.ndarray, v0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement and velocity histories (n_s, n) with their first rows ``x0``, ``v0``."""
+    n = x0.shape[0]
+    x = np.empty((n_s, n))
+    v = np.empty((n_s, n))
+    for j in range(n):
+        x[0, j], v[0, j] = x0[j], v0[j]
+    return x, v
+
+
+@jit
 def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.ndarray,
                     ct: np.ndarray, e: np.ndarray, omega: np.ndarray, zeta: np.ndarray,
                     k_v: np.ndarray, c_v: np.ndarray, speed: float, f: np.ndarray,
@@ -226,10 +237,7 @@ def coupled_newmark(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, kt: np.nda
     n_s, n = f.shape
     n_w, n_m = phi.shape[1], phi.shape[2]
     n_v = n - n_m
-    x = np.empty((n_s, n))
-    v = np.empty((n_s, n))
-    for j in range(n):
-        x[0, j], v[0, j] = x0[j], v0[j]
+    x, v = _first_states(n_s, x0, v0)
     m_v, p_v, d_inv, d_e, h_ww = _vehicle_block(m, k_v, c_v, e, n_m, a0, a1)
     g = kt + a1 * ct
     k0, c0 = np.empty((n_m, n_m)), np.empty((n_m, n_m))
@@ -472,10 +480,7 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
     n_s, n = f.shape
     n_w, n_m = phi.shape[1], phi.shape[2]
     n_v = n - n_m
-    x = np.empty((n_s, n))
-    v = np.empty((n_s, n))
-    for j in range(n):
-        x[0, j], v[0, j] = x0[j], v0[j]
+    x, v = _first_states(n_s, x0, v0)
     m_v, p_v, d_inv, d_e, h_ww = _vehicle_block(m, k_v, c_v, e, n_m, a0, a1)
     g = kt + a1 * ct
     inv_diag = 1.0 / (omega * omega + a1 * (2.0 * zeta * omega) + a0)  # of S
