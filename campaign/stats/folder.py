@@ -40,9 +40,11 @@ from campaign.store.atomic import atomic_write_bytes, fsync_dir
 from campaign.store.layout import STATS_MANIFEST, TABLES_LOCK, leftovers
 from campaign.store.lock import hold_lock
 
-PART_ROWS = 1 << 17
-"""Rows per row group of a written table (131,072; about 20 MB of the factors table in
-memory), so a part is converted, and later read back, a bounded slice at a time."""
+PART_ROWS = 1 << 15
+"""Rows per row group of a written table (32,768; about 3 MB of the widest table,
+``assessment``, in Arrow memory), so a part is converted, copied and read back a bounded slice
+at a time: neither a worker nor the report's process holds a scenario's table in Arrow
+memory."""
 
 Part = pd.DataFrame | Path
 """A table's part: its rows, or a spooled Parquet file of them (:func:`spool_tables`)."""
@@ -96,17 +98,11 @@ def _write(writer: pq.ParquetWriter, pieces: Iterable[pa.Table], tap: Tap | None
             tap(piece)
 
 
-COPY_ROWS = 1 << 15
-"""Rows of a spooled part the report's process reads and writes at a time (about 3 MB of the
-widest table, ``assessment``)."""
-
-
 def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
-    """A spooled part's rows, ``COPY_ROWS`` (at most ``PART_ROWS``) at a time, cast to the
-    table's schema."""
+    """A spooled part's rows, ``PART_ROWS`` at a time, cast to the table's schema."""
     pf = pq.ParquetFile(path)
     try:
-        for batch in pf.iter_batches(min(COPY_ROWS, PART_ROWS)):
+        for batch in pf.iter_batches(PART_ROWS):
             yield pa.Table.from_batches([batch]).cast(schema)
     finally:
         pf.close()
