@@ -286,3 +286,19 @@ def test_the_small_tables_agree_with_the_node_rows(stats):
     assert fits.loc["gev", "p"] == exceedance(margins, 1.0e6)["p"] or (
         np.isnan(fits.loc["gev", "p"]) and np.isnan(exceedance(margins, 1.0e6)["p"]))
     assert fits.loc["gumbel", "n_crossings"] == len(margins) == 4
+
+
+def test_the_section_is_made_without_scipy(store, stats):
+    """The report's process reads the small tables the statistics made: drawing up the section
+    imports no scipy (scipy.special and scipy.stats stay in the statistics' processes)."""
+    code = ("import json, sys; from pathlib import Path; "
+            "from campaign.config.assessment_block import parse_assessment; "
+            "from campaign.report.assessment_report import assessment_section; "
+            f"root = Path({str(store)!r}); "
+            "block = parse_assessment(json.loads((root / 'campaign.json').read_text())"
+            "['config']['assessment']); "
+            "section = assessment_section(root / 'stats', block); "
+            "print(section is not None, any(m.startswith('scipy') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         cwd=ROOT, check=True)
+    assert out.stdout.split() == ["True", "False"]
