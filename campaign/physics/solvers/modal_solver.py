@@ -161,9 +161,11 @@ def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray)
     n_s, n_out = weights.shape[1], rows.shape[1]
     whole = n_out - n_out % WHOLE_TILES
     edges = [*range(0, BLOCK_STEPS * max(n_s // BLOCK_STEPS, 1), BLOCK_STEPS), n_s]
+    picked = np.empty_like(rows)  # the rows of a block, gathered into one buffer
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         keep = np.flatnonzero(np.any(weights[:, a:b] != 0.0, axis=1))
-        np.matmul(rows[keep, :whole].T, weights[keep, a:b], out=out[:whole, a:b])
+        sub = np.take(rows, keep, axis=0, out=picked[: keep.size])
+        np.matmul(sub[:, :whole].T, weights[keep, a:b], out=out[:whole, a:b])
     np.matmul(rows[:, whole:].T, weights, out=out[whole:])
 
 
