@@ -71,7 +71,12 @@ class PendingLayers:
         self._child = subprocess.Popen(
             [sys.executable, "-m", "campaign.stats.layer_process"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-        self._payload = json.dumps([dataclasses.asdict(s) for s in self.sections])
+        # the sections go to the child at once (a few hundred bytes: the pipe takes them), so
+        # that it imports the capacity library and computes while the caller goes on
+        self._child.stdin.write(json.dumps([dataclasses.asdict(s) for s in self.sections]))
+        self._child.stdin.close()
+        self._child.stdin = None  # written and closed: communicate() only reads
+        self._values: dict[LayerSection, float] | None = None
 
     def result(self) -> dict[LayerSection, float]:
         """Each section's capacity (kN m/m), once the child has finished.
@@ -83,12 +88,15 @@ class PendingLayers:
         """
         if self._child is None:
             return {}
-        out, err = self._child.communicate(self._payload)
-        if self._child.returncode != 0:
-            last = (err.strip().splitlines() or ["no output"])[-1]
-            raise ReportError(f"assessment.capacity.reinforcement: the capacity could not be "
-                              f"computed ({last})")
-        return dict(zip(self.sections, (float(v) for v in json.loads(out)), strict=True))
+        if self._values is None:
+            out, err = self._child.communicate()
+            if self._child.returncode != 0:
+                last = (err.strip().splitlines() or ["no output"])[-1]
+                raise ReportError(f"assessment.capacity.reinforcement: the capacity could not "
+                                  f"be computed ({last})")
+            self._values = dict(zip(self.sections, (float(v) for v in json.loads(out)),
+                                    strict=True))
+        return self._values
 
     def cancel(self) -> None:
         """Stop the child (its capacities are not needed)."""
