@@ -35,6 +35,9 @@ FACES = ("bottom", "top")
 """Faces: sagging against the bottom layers, hogging against the top layers."""
 FACE_SIGN = {"bottom": 1.0, "top": -1.0}
 """Sign turning a signed moment (sagging positive) into the face's sense."""
+RF_ACTIONS = ("rf_code", "rf_campaign", "rf_total")
+"""The rating factors of the three traffic actions: the code's allowance, the campaign's FDAF,
+the characteristic total moment."""
 
 
 @dataclass(frozen=True)

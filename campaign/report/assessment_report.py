@@ -19,15 +19,15 @@ import pandas as pd
 import pyarrow.parquet as pq
 from matplotlib.figure import Figure
 
-from campaign.analysis.rating import factor_set
+from campaign.analysis.rating import RF_ACTIONS, factor_set
 from campaign.columns import scenario_columns
 from campaign.config.assessment_block import AssessmentConfig
 from campaign.report import page
 from campaign.report.findings import scenario_label
 from campaign.report.groups import ReportFigure
 
-ACTIONS = {"rf_code": "code allowance", "rf_campaign": "campaign FDAF",
-           "rf_total": "characteristic total"}
+ACTIONS = dict(zip(RF_ACTIONS, ("code allowance", "campaign FDAF", "characteristic total"),
+                   strict=True))
 """The three traffic actions of a rating factor and their labels."""
 
 
