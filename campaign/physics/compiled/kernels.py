@@ -41,8 +41,8 @@ KERNELS_ENV = "CAMPAIGN_KERNELS"
 
 @functools.cache
 def _compiled(module: str = "envelope_loops") -> ModuleType | None:
-    """:mod:`campaign.physics.compiled.envelope_loops` (or ``step_loops``), or None where numba
-    does not import."""
+    """:mod:`campaign.physics.compiled.envelope_loops` (or ``step_loops``, ``low_rank_steps``),
+    or None where numba does not import."""
     try:
         return importlib.import_module(f"campaign.physics.compiled.{module}")
     except ImportError:  # pragma: no cover - numba is a dependency on the usual platforms
@@ -238,8 +238,8 @@ def coupled_newmark_low_rank(m: np.ndarray, phi: np.ndarray, dphi: np.ndarray, k
     arrays = (np.ascontiguousarray(a, dtype=float)
               for a in (m, phi, dphi, kt, ct, e, omega, zeta, k_v, c_v))
     vectors = (np.ascontiguousarray(a, dtype=float) for a in (f, x0, v0))
-    return _steps().coupled_newmark_low_rank(*arrays, float(speed), *vectors, float(a0),
-                                             float(a1))
+    steps = _compiled("low_rank_steps")
+    return steps.coupled_newmark_low_rank(*arrays, float(speed), *vectors, float(a0), float(a1))
 
 
 def _check_modal_mass(m: np.ndarray, n_m: int) -> None:
