@@ -194,3 +194,38 @@ def test_the_jobs_files_are_encoded_where_the_jobs_run(tmp_path, monkeypatch, jo
     assert summary.done == len(seen) > 0
     assert all(keys is None and frames is None and parts == ["envelopes", "planes"]
                for keys, frames, parts in seen)
+
+
+@pytest.mark.slow
+def test_windows_of_jobs_give_the_same_store(tmp_path, monkeypatch):
+    # The local backend hands the workers WINDOW_JOBS jobs at a time: windows of two jobs (five
+    # jobs, three windows) store what one process does.
+    from campaign.run import local
+
+    monkeypatch.setattr(local, "WINDOW_JOBS", 2)
+    one = api.launch(SMOKE, jobs=1, seeds=4, store=tmp_path / "one", progress=False)
+    two = api.launch(SMOKE, jobs=2, seeds=4, store=tmp_path / "two", progress=False)
+    assert one.done == two.done == 5
+    assert_same_store(tmp_path / "one", tmp_path / "two")
+
+
+def test_an_encoded_result_travels_without_its_values(tmp_path, monkeypatch):
+    # A worker's result, once its files are encoded, carries the node coordinates only: what
+    # waits in the writing process is the encoded bytes, not the planes' arrays.
+    import pickle
+
+    from campaign.run import launch as launch_module
+
+    real_record, seen = launch_module.job_record, []
+
+    def job_record(result, config_hash):
+        seen.append((result.envelopes.mn_max.size, result.envelopes.extremes,
+                     len(pickle.dumps(result.envelopes)), result.encoded is not None))
+        return real_record(result, config_hash)
+
+    monkeypatch.setattr(launch_module, "job_record", job_record)
+    api.launch(SMOKE, jobs=2, seeds=2, store=tmp_path / "s", progress=False)
+    assert len(seen) == 3  # the static job and two crossings
+    assert all(size == 0 and extremes == {} and nbytes < 2_000 and encoded
+               for size, extremes, nbytes, encoded in seen)
+    assert {r["n_nodes"] for r in api.open_store(tmp_path / "s").records()} == {49}

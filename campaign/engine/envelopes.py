@@ -50,6 +50,14 @@ class Envelopes:
         """Number of nodes."""
         return int(self.node_x.shape[0])
 
+    def nodes_only(self) -> Envelopes:
+        """These envelopes with the node coordinates only (no moment values): what a result
+        whose files are already encoded still says of its mesh, at a few kB instead of the
+        planes' 2 MB (180 orientations x 361 nodes x 4 float64 arrays)."""
+        none = np.empty((0, self.n_nodes))
+        return Envelopes(self.node_x, self.node_y, {}, self.theta_deg[:0], none, none, none,
+                         none)
+
     def nodes_frame(self) -> pd.DataFrame:
         """One row per node: x, y (m), ``<component>_max``/``_min`` and ``wa_*`` (kN m/m)."""
         return pd.DataFrame(self.nodes_columns())

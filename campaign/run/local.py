@@ -109,5 +109,26 @@ def _results(jobs: list[Job], engine: Engine, n_jobs: int,
     """Results of ``jobs`` as they complete (plain loop when ``n_jobs == 1``)."""
     if n_jobs == 1:
         return (run_job(job, engine, finish) for job in jobs)
-    tasks: Iterable = (delayed(run_job)(job, engine, finish) for job in jobs)
-    return Parallel(n_jobs=n_jobs, return_as="generator_unordered")(tasks)
+    return _windows(jobs, engine, n_jobs, finish)
+
+
+WINDOW_JOBS = 2048
+"""Jobs handed to the worker processes at a time. joblib dispatches a new batch as each one
+completes, whether or not this process has taken its results, so results the writing process
+has not stored yet wait in memory: a window bounds them (2,048 encoded lean crossings: about
+0.1 GB) when the workers outpace the writes (a busy machine). Each window's last batches leave
+a worker idle for under a batch's time."""
+
+
+def _windows(jobs: list[Job], engine: Engine, n_jobs: int, finish: Finish | None
+             ) -> Iterator[JobResult]:
+    """Results of ``jobs`` as they complete, ``WINDOW_JOBS`` jobs at a time (closing it stops
+    the window under way)."""
+    for start in range(0, len(jobs), WINDOW_JOBS):
+        tasks: Iterable = (delayed(run_job)(job, engine, finish)
+                           for job in jobs[start : start + WINDOW_JOBS])
+        results = Parallel(n_jobs=n_jobs, return_as="generator_unordered")(tasks)
+        try:
+            yield from results
+        finally:
+            results.close()

@@ -123,7 +123,10 @@ def encode_files(result: JobResult, schemas: dict[str, pa.Schema], lean: bool = 
     job = result.job
     head = {"job_id": job.job_id, "kind": job.kind, OWN_STATIC: job.own_static}
     parts = encode_parts(head, row_keys(job), value_tables(result, lean), schemas)
-    return dataclasses.replace(result, encoded=parts, lean_reference=None)
+    # the values travel as the encoded files only: a result waiting to be written holds kB
+    own = None if result.static_envelopes is None else result.static_envelopes.nodes_only()
+    return dataclasses.replace(result, encoded=parts, lean_reference=None,
+                               envelopes=result.envelopes.nodes_only(), static_envelopes=own)
 
 
 def static_id(job: Job) -> str:
