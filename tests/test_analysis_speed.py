@@ -9,7 +9,7 @@
 * The group numbers of the seed statistics (:func:`campaign.analysis.statistics.group_codes`)
   against pandas' ``groupby(...).ngroup()``; factor rows with per-orientation columns held once
   (:func:`campaign.analysis.factors.rows_frame`) against the same rows written out per job;
-  job records sharing equal ``params`` (:func:`campaign.store.layout.share_params`).
+  job records sharing equal ``params`` (:func:`campaign.store.layout.compact_records`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ from campaign.analysis.factors import FactorRows, rows_frame
 from campaign.analysis.statistics import group_codes
 from campaign.errors import StoreError
 from campaign.physics.compiled import kernels
-from campaign.store.layout import parquet_options, share_params
+from campaign.store.layout import compact_records, parquet_options
 from campaign.store.reading import SharedColumns, read_checked
 
 FIELDS = ("static_max", "static_arg", "total_max", "total_arg", "fdaf", "daf_ref", "daf_max",
@@ -168,7 +168,24 @@ def test_records_share_equal_params():
     # are unchanged.
     recs = [{"job_id": str(i), "params": {"bridge": {"span": 9.0 + (i % 2)}}} for i in range(6)]
     recs.append({"job_id": "x"})
-    shared = list(share_params(dict(r, params=dict(r["params"])) if "params" in r else dict(r)
+    shared = list(compact_records(dict(r, params=dict(r["params"])) if "params" in r else dict(r)
                                for r in recs))
     assert shared == recs
     assert len({id(r["params"]) for r in shared if "params" in r}) == 2
+
+
+def test_records_read_from_json_are_held_compactly():
+    # Records read one JSON file each hold their own keys and texts: compacted, every key and
+    # text is one object across the records and equal scenario mappings are held once, with
+    # the values unchanged.
+    import json
+
+    texts = [json.dumps({"job_id": f"j{i}", "status": "done", "scenario": {"path": "1",
+                         "speed": 15.0 + (i % 2)}, "files": {"planes": {"size": i}}})
+             for i in range(6)]
+    recs = list(compact_records(json.loads(t) for t in texts))
+    assert recs == [json.loads(t) for t in texts]
+    assert len({id(k) for r in recs for k in r if k == "status"}) == 1
+    assert len({id(r["status"]) for r in recs}) == 1
+    assert len({id(r["scenario"]) for r in recs}) == 2
+    assert len({id(k) for r in recs for k in r["files"]["planes"]}) == 1

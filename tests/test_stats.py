@@ -236,6 +236,52 @@ def test_bootstrap_cis_do_not_depend_on_the_blas_threads_of_the_process():
         np.testing.assert_array_equal(runs[0][k], runs[1][k])
 
 
+def test_row_statistics_are_the_grouped_statistics_of_each_row():
+    # The node summary takes each node's seeds as one row (every value finite): the same bits
+    # as the grouped statistics of the node codes.
+    from campaign.analysis.statistics import row_statistics
+
+    values = np.random.default_rng(4).normal(1.1, 0.05, (361, 250))
+    rows = row_statistics(values)
+    grouped = grouped_statistics(values.ravel(), np.repeat(np.arange(361), 250), 361)
+    assert list(rows) == list(grouped)
+    for k, v in grouped.items():
+        np.testing.assert_array_equal(rows[k], v)
+        assert rows[k].dtype == v.dtype
+    with pytest.raises(ValueError, match="finite"):
+        row_statistics(np.array([[1.0, np.nan]]))
+
+
+@pytest.mark.parametrize(("n", "n_boot"), [(7, 2000), (100, 1999), (1000, 517), (4000, 1025)])
+def test_the_resample_slices_give_the_bits_of_one_product(n, n_boot):
+    # The bootstrap weights are formed a slice of resamples at a time (bounded memory at
+    # 11,000 seeds): each slice's product must be the bits of the full product's columns.
+    from campaign.analysis.statistics import boot_counts, resample_slices
+
+    values = np.random.default_rng(3).normal(1.0, 0.1, (256, n))
+    counts = boot_counts(n, n_boot, 0)
+    with blas_controller().limit(limits=1, user_api="blas"):
+        whole = values @ (counts.T / n)
+        sliced = np.hstack([values @ (counts[a:b].T / n) for a, b in resample_slices(n_boot)])
+    np.testing.assert_array_equal(sliced, whole)
+
+
+@pytest.mark.parametrize("n", [30, 100, 1000])
+def test_a_groups_statistics_do_not_depend_on_the_groups_beside_it(n):
+    # The statistics summarise a scenario's factor rows one piece at a time (an envelope type,
+    # a plane type's 180 orientations, ...): every group's bootstrap interval must be the bits
+    # of one call over all groups. Unpadded, a product's edge rows (here the last 188 of 700
+    # groups, or a lone group) took other BLAS kernels and differed in their last bits.
+    rng = np.random.default_rng(1)
+    values = rng.normal(1.0, 0.1, (700, n))
+    whole = grouped_statistics(values.ravel(), np.repeat(np.arange(700), n), 700)
+    for lo, hi in ((0, 181), (181, 362), (362, 700), (5, 6)):
+        part = grouped_statistics(values[lo:hi].ravel(), np.repeat(np.arange(hi - lo), n),
+                                  hi - lo)
+        for k, v in part.items():
+            np.testing.assert_array_equal(v, whole[k][lo:hi])
+
+
 @pytest.mark.parametrize("q", [[0.025, 0.975], [(1 - 0.95) / 2, (1 + 0.95) / 2], [0.0, 0.5, 1.0],
                                [0.3, 0.999]])
 def test_row_quantiles_are_numpys_linear_quantiles_bit_for_bit(q):

@@ -77,27 +77,52 @@ def row_quantiles(values: np.ndarray, q: list[float]) -> np.ndarray:
     return out
 
 
+RESAMPLE_SLICE = 256
+"""Bootstrap resamples weighted at a time: the float64 weights of at most 511 resamples of
+11,000 seeds take 45 MB, against 178 MB for all 2,000."""
+
+
+def resample_slices(n_boot: int, width: int = RESAMPLE_SLICE) -> list[tuple[int, int]]:
+    """Consecutive slices of the resamples, ``width`` wide and the last up to twice that (a
+    narrow last product takes another BLAS kernel: the slices then give the bits of one
+    product over all resamples, checked on 2 to 11,112 seeds and 100 to 4,001 resamples)."""
+    edges = list(range(0, n_boot, width))
+    if len(edges) > 1 and n_boot - edges[-1] < width:
+        edges.pop()
+    return list(zip(edges, [*edges[1:], n_boot], strict=True))
+
+
 def _block_stats(
     v: np.ndarray, n_boot: int, seed: int, level: float, chunk: int = 256
 ) -> dict[str, np.ndarray]:
     """Statistics of each row of ``v`` (G, n): all groups of one sample size, vectorised
-    (the bootstrap means ``chunk`` groups at a time: 4 MB with 2,000 resamples; each mean is
-    one row times one column, so the chunk does not change a value)."""
+    (the bootstrap means ``chunk`` groups at a time: 4 MB with 2,000 resamples). The last
+    chunk is padded with zero rows to ``chunk`` rows, so every product has the same shape and
+    every row is a full tile of the BLAS kernel: a group's means, and so its interval, are the
+    same bits whichever groups are summarised beside it (a product's edge rows take other
+    kernels, whose sums round differently)."""
     g, n = v.shape
     q = np.percentile(v, [5.0, 50.0, 95.0], axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         std = v.std(axis=1, ddof=1) if n > 1 else np.full(g, np.nan)
     ci = np.full((2, g), np.nan)
     if n > 1:
-        counts = boot_counts(n, n_boot, seed).T / n
         tails = [(1.0 - level) / 2.0, (1.0 + level) / 2.0]
+        means = np.empty((g, n_boot))
         # one BLAS thread: a multi-threaded product rounds some means differently, and the same
         # scenario's node CIs then differed in their last bits between a worker (one thread)
         # and the report's process finishing a split scenario (13 of 32,490 at 100 seeds)
         with blas_controller().limit(limits=1, user_api="blas"):
-            for start in range(0, g, chunk):
-                means = v[start : start + chunk] @ counts
-                ci[:, start : start + chunk] = row_quantiles(means, tails)
+            for b0, b1 in resample_slices(n_boot):
+                weights = boot_counts(n, n_boot, seed)[b0:b1].T / n  # (n, b1 - b0)
+                for start in range(0, g, chunk):
+                    rows = v[start : start + chunk]
+                    if len(rows) < chunk:
+                        rows = np.vstack([rows, np.zeros((chunk - len(rows), n))])
+                    means[start : start + chunk, b0:b1] = (rows @ weights)[: len(means) - start]
+                del weights
+        for start in range(0, g, chunk):
+            ci[:, start : start + chunk] = row_quantiles(means[start : start + chunk], tails)
     return {"n": np.full(g, n), "mean": v.mean(axis=1), "std": std, "p5": q[0], "p50": q[1],
             "p95": q[2], "ci_low": ci[0], "ci_high": ci[1]}
 
@@ -128,6 +153,21 @@ def grouped_statistics(
         block = _block_stats(values[starts[groups, None] + np.arange(n)], n_boot, seed, level)
         for k, v in block.items():
             out[k][groups] = v
+    out["char_normal"] = out["mean"] + NORMAL_95 * out["std"]
+    return out
+
+
+def row_statistics(
+    values: np.ndarray, n_boot: int = N_BOOT, seed: int = BOOT_SEED, level: float = LEVEL,
+) -> dict[str, np.ndarray]:
+    """:func:`grouped_statistics` of each row of ``values`` (G, n), all finite: the same
+    bits, without the codes, the sort and the gathered copy (a scenario's node DAF at 11,000
+    seeds: four arrays of 32 MB fewer)."""
+    if not np.isfinite(values).all():
+        raise ValueError("row_statistics: the values must be finite")
+    block = _block_stats(np.ascontiguousarray(values, dtype=float), n_boot, seed, level)
+    out = {k: block[k] for k in ("mean", "std", "p5", "p50", "p95", "ci_low", "ci_high")}
+    out["n"] = block["n"]
     out["char_normal"] = out["mean"] + NORMAL_95 * out["std"]
     return out
 
@@ -182,6 +222,41 @@ def seed_statistics(
     for col in values:
         st = grouped_statistics(frame[col].to_numpy(float), codes, len(groups), n_boot, seed,
                                 level)
+        out.append(keys.assign(quantity=col, **st))
+    return pd.concat(out, ignore_index=True)
+
+
+def repeated_statistics(
+    first: pd.DataFrame, values: dict[str, np.ndarray], by: list[str], n_boot: int = N_BOOT,
+    seed: int = BOOT_SEED, level: float = LEVEL,
+) -> pd.DataFrame:
+    """:func:`seed_statistics` of a frame whose rows are blocks with the ``by`` columns of
+    ``first`` (one crossing's factor rows of one piece: its orientations), one block per seed,
+    given its value columns only: the same table, without the frame.
+
+    Parameters
+    ----------
+    first : DataFrame
+        The first block's rows (at least the ``by`` columns).
+    values : dict of ndarray
+        Column -> its values over all the blocks, block after block (``len(first)`` each).
+    by : list of str
+        Grouping columns.
+    """
+    codes = group_codes(first, by)
+    groups, at = np.unique(codes, return_index=True)
+    keys = first.iloc[at][by].reset_index(drop=True)
+    once = len(groups) == len(first)  # each group one row of a block (a permutation)
+    out = []
+    for col, v in values.items():
+        v = np.asarray(v, float)
+        blocks = v.size // max(1, len(first))
+        if once and np.isfinite(v).all():  # the groups are the block's rows: one row each
+            st = row_statistics(v.reshape(blocks, len(first)).T[np.argsort(codes)], n_boot,
+                                seed, level)
+        else:
+            st = grouped_statistics(v, np.tile(codes, blocks), len(groups), n_boot, seed,
+                                    level)
         out.append(keys.assign(quantity=col, **st))
     return pd.concat(out, ignore_index=True)
 

@@ -53,7 +53,7 @@ Tap = Callable[[pa.Table], None]
 """Takes each row group written to a table, in the table's order (e.g.
 :meth:`campaign.stats.plane_stream.FactorEnvelope.add`)."""
 
-STATS_FORMAT = 6
+STATS_FORMAT = 7
 """Version of the ``stats/`` tables; a change recomputes them."""
 
 
@@ -66,7 +66,7 @@ def _arrow_schema(schema: pa.Schema) -> pa.Schema:
     return schema
 
 
-def _options(schema: pa.Schema) -> dict[str, Any]:
+def writer_options(schema: pa.Schema) -> dict[str, Any]:
     """Writer options of a stats table: only its text columns dictionary-encoded (scenario
     keys, moments, job ids: few values each). pyarrow's default also tries a dictionary for
     every float column and falls back once it grows too large, which made writing the factors
@@ -77,12 +77,12 @@ def _options(schema: pa.Schema) -> dict[str, Any]:
     return {"use_dictionary": text}
 
 
-def _frame_schema(frame: pd.DataFrame) -> pa.Schema:
+def frame_schema(frame: pd.DataFrame) -> pa.Schema:
     """The Arrow schema of a frame's columns (inferred without converting them)."""
     return pa.Schema.from_pandas(frame, preserve_index=False)
 
 
-def _slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]:
+def arrow_slices(frame: pd.DataFrame, schema: pa.Schema | None) -> Iterator[pa.Table]:
     """A frame as Arrow tables of at most ``PART_ROWS`` rows (in ``schema`` when given)."""
     for start in range(0, len(frame), PART_ROWS):
         yield pa.Table.from_pandas(frame.iloc[start : start + PART_ROWS], schema=schema,
@@ -108,15 +108,16 @@ def _file_slices(path: Path, schema: pa.Schema) -> Iterator[pa.Table]:
         pf.close()
 
 
-def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[str]
+def spool_tables(tables: dict[str, Part], directory: str | os.PathLike[str]
                  ) -> dict[str, Path]:
     """Write a scenario's tables to Parquet files in a sink's spool directory (in a worker
     process; each frame is let go once written); the files, by table name.
 
     Parameters
     ----------
-    tables : dict of DataFrame
-        The tables (emptied as they are written).
+    tables : dict of DataFrame or Path
+        The tables (emptied as they are written; a table already in a spooled file is
+        passed on).
     directory : path
         :attr:`TableSink.spool`.
     """
@@ -124,12 +125,15 @@ def spool_tables(tables: dict[str, pd.DataFrame], directory: str | os.PathLike[s
     tag = uuid.uuid4().hex
     for name in list(tables):
         frame = tables.pop(name)
+        if isinstance(frame, Path):  # written there already (campaign.stats.factor_spill)
+            out[name] = frame
+            continue
         if frame is None or frame.empty:
             continue
         path = Path(directory) / f"{tag}.{name}.parquet"
-        schema = _frame_schema(frame)
-        with pq.ParquetWriter(path, schema, **_options(schema)) as writer:
-            _write(writer, _slices(frame, writer.schema))
+        schema = frame_schema(frame)
+        with pq.ParquetWriter(path, schema, **writer_options(schema)) as writer:
+            _write(writer, arrow_slices(frame, writer.schema))
         out[name] = path
         del frame
         give_back()
@@ -203,7 +207,7 @@ class TableSink:
         if writer is None:
             schema = _arrow_schema(schema)
             writer = self.writers[name] = pq.ParquetWriter(self._tmp(name), schema,
-                                                           **_options(schema))
+                                                           **writer_options(schema))
         if schema.names != writer.schema.names:
             raise ValueError(f"stats table {name}: a part has other columns")
         return writer
@@ -224,8 +228,8 @@ class TableSink:
                 _write(writer, _file_slices(part, writer.schema), tap)
                 part.unlink()
             elif part is not None and not part.empty:
-                writer = self._writer(name, _frame_schema(part))
-                _write(writer, _slices(part, writer.schema), tap)
+                writer = self._writer(name, frame_schema(part))
+                _write(writer, arrow_slices(part, writer.schema), tap)
         give_back()  # the part's copies go back to the system at once
 
     def commit(self, manifest: bytes) -> None:

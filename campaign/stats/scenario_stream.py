@@ -3,16 +3,21 @@
 A scenario's crossings are read a block at a time (``CHUNK_VALUES`` values of each column: a
 few dozen plane files), each block is reduced against the scenario's static job, and only the
 reductions are kept: the per-crossing factor rows, the per-node DAF of every crossing and the
-running envelopes over seeds. Memory therefore grows with the seeds of one scenario (the factor
-rows, about 740 per crossing of a plate, and J x N DAF values per moment type), never with the
-number of scenarios. :func:`scenario_tables` is a plain function of the store's path and the
-scenario's job rows, so it runs as well on a Dask worker that sees the store's file system.
+running envelopes over seeds. Memory never grows with the number of scenarios. With a spool
+directory (the statistics of ``campaign report``) the factor rows and DAF go to files as they
+are made and come back a piece or a moment type at a time (:mod:`campaign.stats.factor_spill`):
+a worker then holds, per seed of its scenario, one piece's value columns and one moment type's
+DAF (about 8 kB a seed); without one they are held in memory (about 0.2 MB a seed).
+:func:`scenario_tables` is a plain function of the store's path and the scenario's job rows,
+so it runs as well on a Dask worker that sees the store's file system.
 """
 
 from __future__ import annotations
 
+import uuid
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,13 +39,16 @@ from campaign.analysis.extreme_values import extreme_value_table
 from campaign.analysis.factors import (
     FactorRows,
     node_daf_arrays,
-    rows_frame,
     scenario_factors,
     theta_envelope,
 )
-from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics, seed_statistics
+from campaign.analysis.statistics import (
+    BOOT_SEED,
+    N_BOOT,
+    grouped_statistics,
+    row_statistics,
+)
 from campaign.columns import (
-    FACTOR_VALUES,
     PLANE_MOMENTS,
     SCENARIO_KEYS,
     STATIC,
@@ -49,6 +57,7 @@ from campaign.columns import (
 )
 from campaign.errors import ReportError
 from campaign.processes import freed_pages_reused, give_back
+from campaign.stats.factor_spill import ArrayLists, ArraySpill, FactorSpill, factor_tables
 from campaign.stats.lean_cubes import without_daf_max
 from campaign.stats.store_reader import LEAN, Store, read_cube, value_columns
 
@@ -180,13 +189,16 @@ def _blocks(jobs: pd.DataFrame, rows_per_job: int) -> Iterator[pd.DataFrame]:
 
 
 class _Reductions:
-    """What is kept of a scenario's blocks of crossings (see the module docstring)."""
+    """What is kept of a scenario's blocks of crossings (see the module docstring); the factor
+    rows in ``spill``'s files when given, else in memory."""
 
-    def __init__(self, params: StatsParams, lean: bool = False):
+    def __init__(self, params: StatsParams, lean: bool = False, spill: FactorSpill | None = None):
         self.params = params
         self.lean = lean  # a lean store: no per-node plane quantities (campaign.store.lean)
+        self.spill = spill
         self.factors: list[list[FactorRows]] = []
-        self.daf: dict[str, list[np.ndarray]] = {}
+        self.daf: ArrayLists | ArraySpill = (
+            ArrayLists() if spill is None else ArraySpill(spill.directory))
         self.env: dict[str, list[np.ndarray]] = {}
         self.planes: dict[str, np.ndarray] = {}
         self.grid: Cube | None = None
@@ -196,11 +208,13 @@ class _Reductions:
     def extend(self, later: _Reductions) -> None:
         """Take the reductions of the crossings that follow these (a scenario's next part):
         the same as reducing all of them block by block, in job order."""
+        if self.spill is not None and later.spill is not None:
+            self.spill.extend(later.spill)
         self.factors = later.factors if not self.factors else [
             have + more for have, more in zip(self.factors, later.factors, strict=True)]
-        for mine, theirs in ((self.daf, later.daf), (self.env, later.env)):
-            for k, v in theirs.items():
-                mine.setdefault(k, []).extend(v)
+        self.daf.extend(later.daf)
+        for k, v in later.env.items():
+            self.env.setdefault(k, []).extend(v)
         for c, block in later.planes.items():
             self._fold_plane(c, block)
         self.grid = later.grid if later.grid is not None else self.grid
@@ -220,8 +234,11 @@ class _Reductions:
         blocks = scenario_factors(sc, tol, planes)
         if self.lean:
             blocks = [without_daf_max(f) for f in blocks]
-        self.factors = [[f] for f in blocks] if not self.factors else [
-            have + [f] for have, f in zip(self.factors, blocks, strict=True)]
+        if self.spill is not None:
+            self.spill.add(blocks)
+        else:
+            self.factors = [[f] for f in blocks] if not self.factors else [
+                have + [f] for have, f in zip(self.factors, blocks, strict=True)]
         arrays = node_daf_arrays(sc.static_env, sc.total_env, tol, False)
         if planes is not None and not self.lean:
             arrays.update(node_daf_arrays(sc.static_planes, sc.total_planes, tol, True,
@@ -229,7 +246,7 @@ class _Reductions:
             del planes, mags  # the negated copies go before the envelopes over seeds
             self._envelope_planes(sc.total_planes)
         for m, (_, _, daf, _) in arrays.items():
-            self.daf.setdefault(m, []).append(daf[:, 0])
+            self.daf.append(m, daf[:, 0])
         keep_all = self.params.design_quantile is not None  # a quantile needs every seed
         for c, a in design_columns(sc.total_env).items():
             kept = a if keep_all else over_seeds(a, is_upper(c), None)[None]
@@ -250,11 +267,14 @@ class _Reductions:
         pick = np.maximum if c.endswith("max") else np.minimum
         self.planes[c] = block if have is None else pick(have, block)
 
-    def factor_frame(self) -> pd.DataFrame:
-        """The scenario's factor rows, in the order of the all-in-memory computation (once:
-        the pieces are let go as the frame is made)."""
-        pieces, self.factors = [f for block in self.factors for f in block], []
-        return rows_frame(pieces)
+    def factor_pieces(self) -> Iterator[list[FactorRows]]:
+        """Each factor piece's rows over the scenario's blocks, in the order of the
+        all-in-memory computation (once: each is let go as it is given)."""
+        if self.spill is not None:
+            yield from self.spill.pieces()
+        pieces, self.factors = self.factors, []
+        while pieces:
+            yield pieces.pop(0)
 
     def env_over_seeds(self) -> dict[str, np.ndarray]:
         """Design envelope columns over all seeds (or their quantile)."""
@@ -271,22 +291,27 @@ def _planes_quantile(st: Store, totals: pd.DataFrame, q: float) -> dict[str, np.
     return out
 
 
-def _node_summary(keys: dict, grid: Cube, daf: dict[str, list[np.ndarray]],
+def _node_summary(keys: dict, grid: Cube, daf: ArrayLists | ArraySpill,
                   p: StatsParams) -> pd.DataFrame:
     """Statistics over seeds of the DAF at every node, per moment type (sorted)."""
     out = []
     n_n = grid.x.size
     for m in sorted(daf):
-        values = np.concatenate(daf[m])  # (J, N)
-        codes = np.repeat(np.arange(n_n), values.shape[0])
-        st = grouped_statistics(values.T.ravel(), codes, n_n, p.n_boot, p.seed)
+        values = np.concatenate(daf.pop(m))  # (J, N); each moment's blocks let go once joined
+        if np.isfinite(values).all():  # every node has every seed: one block of rows
+            st = row_statistics(values.T, p.n_boot, p.seed)
+        else:
+            codes = np.repeat(np.arange(n_n), values.shape[0])
+            st = grouped_statistics(values.T.ravel(), codes, n_n, p.n_boot, p.seed)
+        del values
         out.append(pd.DataFrame({**{k: [v] * n_n for k, v in keys.items()}, "moment": m,
                                  "x": grid.x, "y": grid.y, "quantity": "daf", **st}))
     return concat_frames(out)
 
 
 def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams,
-                    layers: dict | None = None) -> dict[str, pd.DataFrame]:
+                    layers: dict | None = None, spool: str | None = None
+                    ) -> dict[str, pd.DataFrame | Path]:
     """The statistics tables of one scenario (``critical`` excepted: it is per static job).
 
     Memory is bounded per scenario: the crossings are read a block at a time against their
@@ -301,27 +326,32 @@ def scenario_tables(root: str, sj: ScenarioJobs, params: StatsParams,
     layers : dict, optional
         Layer capacities already computed (kN m/m, by
         :class:`~campaign.physics.moments.capacity.LayerSection`) for the assessment.
+    spool : str, optional
+        A directory the factor rows are spilled to (:class:`FactorSpill`) and the ``factors``
+        table is written to, a piece at a time (its file in place of the frame).
 
     Returns
     -------
-    dict of DataFrame
+    dict of DataFrame (``factors``: or its Parquet file)
         ``factors``, ``summary``, ``node_summary``, ``design``, ``design_critical`` (plates),
         ``extremes`` and the assessment's, with the columns of
         :class:`campaign.stats.stats_tables.StatsTables`.
     """
-    return reduced_tables(root, sj, scenario_reductions(root, sj, params, layers))
+    red = scenario_reductions(root, sj, params, layers, spool)
+    return reduced_tables(root, sj, red, spool)
 
 
 def scenario_reductions(root: str, sj: ScenarioJobs, params: StatsParams,
-                        layers: dict | None = None) -> _Reductions:
+                        layers: dict | None = None, spool: str | None = None) -> _Reductions:
     """What the tables keep of a scenario's crossings, or of a part of them
-    (:func:`split_scenario`), read a block at a time (``layers``: as for
+    (:func:`split_scenario`), read a block at a time (``layers``, ``spool``: as for
     :func:`scenario_tables`)."""
     st = Store(root)
     if not st.exists():  # e.g. a Dask worker that cannot see the store
         raise ReportError(f"{st.root}: the store cannot be read (a Dask worker needs the store "
                           "on a file system it shares with the client)")
-    red = _Reductions(params, st.planes_mode() == LEAN)
+    red = _Reductions(params, st.planes_mode() == LEAN,
+                      None if spool is None else FactorSpill(spool))
     # the assessment's models (scipy, the capacity library) import where the statistics run
     from campaign.stats.assessment_stream import reduction_for
 
@@ -384,11 +414,14 @@ def _own_block(st: Store, static: pd.DataFrame, totals: pd.DataFrame) -> list[Cu
     return cubes + ([None, None] if s_pl is None else [s_pl, _cube(st, "planes", totals)])
 
 
-def reduced_tables(root: str, sj: ScenarioJobs, red: _Reductions) -> dict[str, pd.DataFrame]:
+def reduced_tables(root: str, sj: ScenarioJobs, red: _Reductions, spool: str | None = None
+                   ) -> dict[str, pd.DataFrame | Path]:
     """The tables of :func:`scenario_tables` from the reductions of all of ``sj``'s crossings
-    (one :func:`scenario_reductions`, or its parts' :meth:`_Reductions.extend`-ed in order)."""
+    (one :func:`scenario_reductions`, or its parts' :meth:`_Reductions.extend`-ed in order;
+    ``spool``: where the ``factors`` table is written)."""
+    out = None if spool is None else Path(spool) / f"{uuid.uuid4().hex}.factors.parquet"
     try:
-        return _finish(Store(root), sj, red, red.static_env)
+        return _finish(Store(root), sj, red, red.static_env, out)
     finally:
         del red
         give_back()
@@ -408,18 +441,18 @@ def split_scenario(sj: ScenarioJobs, parts: int) -> list[ScenarioJobs]:
             for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
-def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube) -> dict[str, pd.DataFrame]:
-    """The tables of a scenario from its reductions."""
+def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube, factors_file: Path | None
+            ) -> dict[str, pd.DataFrame | Path]:
+    """The tables of a scenario from its reductions (``factors`` written to ``factors_file``
+    when given)."""
     p, keys = red.params, sj.keys()
-    factors = red.factor_frame()
-    scen = scenario_columns(factors.columns)
-    out = {"factors": factors,
-           "summary": seed_statistics(factors, list(FACTOR_VALUES), [*scen, "moment", "theta"],
-                                      p.n_boot, p.seed),
+    factors, summary, over = factor_tables(red.factor_pieces(), p.n_boot, p.seed, factors_file)
+    scen = scenario_columns(over.columns)
+    out = {"factors": factors, "summary": summary,
            "node_summary": _node_summary(keys, s_env, red.daf, p),
-           "extremes": extreme_value_table(factors, scen, p.n_boot, p.seed)}
+           "extremes": extreme_value_table(over, scen, p.n_boot, p.seed)}
     if red.assessment is not None:
-        out.update(red.assessment.tables(keys, factors, p.n_boot, p.seed))
+        out.update(red.assessment.tables(keys, over, p.n_boot, p.seed))
     planes = None
     if red.grid is not None:
         q = p.design_quantile

@@ -185,9 +185,9 @@ def _task(root: str, params: StatsParams, directory: str | None,
     ``directory`` is given), or a part's reductions; ``layers``: capacities (kN m/m) known."""
     _, sj, whole = task
     if not whole:
-        red = scenario_reductions(root, sj, params, layers)
+        red = scenario_reductions(root, sj, params, layers, directory)
         return red if directory is None else spool_object(red, directory)
-    tables = scenario_tables(root, sj, params, layers)
+    tables = scenario_tables(root, sj, params, layers, directory)
     return tables if directory is None else spool_tables(tables, directory)
 
 
@@ -206,7 +206,7 @@ def _finish_task(root: str, directory: str, item: tuple[ScenarioJobs, list[Path]
     """The tables of a split scenario from its parts' spooled reductions (in a worker, so that
     the report's process never holds a scenario's tables), as spooled files."""
     sj, parts = item
-    return spool_tables(reduced_tables(root, sj, _merged(parts)), directory)
+    return spool_tables(reduced_tables(root, sj, _merged(parts), directory), directory)
 
 
 def _computed(st: Store, params: StatsParams, mapper: Mapper | None,
@@ -233,7 +233,7 @@ def _scenario_results(st: Store, params: StatsParams, mapper: Mapper | None,
     done = with_swept(jobs[jobs["job_id"].isin(st.done_ids())], list(st.swept()))
     scenarios = scenario_jobs(done)
     plan = _plan(scenarios, getattr(mapper, "workers", 1))
-    directory = str(spool) if spool is not None and mapper is not None else None
+    directory = None if spool is None else str(spool)  # the tables travel as files
     task = partial(_task, str(st.root), params, directory, layers.result())
     n_parts = Counter(i for i, _, _ in plan)
     parts: dict[int, list] = {}

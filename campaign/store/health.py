@@ -17,7 +17,7 @@ from campaign.columns import TABLES, job_parts, part_name
 from campaign.errors import StoreError
 from campaign.store.checksums import Digest, size_mismatch
 from campaign.store.compacted import locate, published_done, read_manifest, visible_files
-from campaign.store.layout import read_record, share_params
+from campaign.store.layout import compact_records, read_record
 from campaign.store.reading import fix_hint
 
 if TYPE_CHECKING:
@@ -76,7 +76,7 @@ def _damage(store: Store) -> HealthView:
     out = []
     records, readable = {}, []
     paths = sorted(store.jobs_dir.glob("*.json"), key=str) if store.jobs_dir.is_dir() else []
-    for p, rec in zip(paths, share_params(map(read_record, paths)), strict=True):
+    for p, rec in zip(paths, compact_records(map(read_record, paths)), strict=True):
         if rec is None:
             out.append(f"jobs/{p.name}: unreadable job record")
             continue

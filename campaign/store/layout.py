@@ -6,6 +6,7 @@ The store knows nothing of physics: its tables' value columns come from :mod:`ca
 from __future__ import annotations
 
 import json
+import sys
 from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
@@ -185,28 +186,50 @@ def read_record(path: Path) -> dict[str, Any] | None:
 
 
 SHARED_PARAMS = 8
-"""Distinct ``params`` mappings :func:`share_params` compares a record's with (the latest)."""
+"""Distinct values of each shared mapping (``params``, ``scenario``, ``draws``) that
+:func:`compact_records` compares a record's with (the latest)."""
+
+SHARED_MAPPINGS = ("params", "scenario", "draws")
+"""Record fields whose mappings repeat from job to job (a scenario's jobs share them)."""
 
 
-def share_params(records: Iterable[dict[str, Any] | None]) -> Iterator[dict[str, Any] | None]:
-    """The records with equal ``params`` mappings held once (read-only), as they are read
-    (an unreadable record, None, is passed on).
+def _interned(value: Any) -> Any:
+    """A record's value with its text, and the keys and text of a nested mapping, interned."""
+    if isinstance(value, str):
+        return sys.intern(value)
+    if isinstance(value, dict):
+        return {sys.intern(k): _interned(v) for k, v in value.items()}
+    return value
 
-    The jobs of a scenario have the same physical parameters, and each mapping is about 8 kB
-    of Python objects, so ten thousand records held apart cost over 100 MiB; a record's copy
-    is let go before the next record is read. A record's ``params`` is compared with the last
-    ``SHARED_PARAMS`` distinct ones seen, so a campaign whose every job draws its own
-    parameters costs a few comparisons per record.
+
+def compact_records(records: Iterable[dict[str, Any] | None]
+                    ) -> Iterator[dict[str, Any] | None]:
+    """The records as they are read, held compactly (an unreadable record, None, is passed on):
+    equal ``SHARED_MAPPINGS`` held once (read-only), and every key and text value interned.
+
+    A record read from JSON holds its own copy of every key and text (about 5.6 kB of Python
+    objects besides its ``params``, itself about 8 kB); compacted, about 2.3 kB, so a report's
+    look at 10^5 records holds 0.23 GB rather than 0.56 GB (and 1.4 GB with their ``params``).
+    Each shared mapping is compared with the last ``SHARED_PARAMS`` distinct ones seen, so a
+    campaign whose every job draws its own parameters costs a few comparisons per record.
     """
-    seen: list[dict[str, Any]] = []
+    seen: dict[str, list[dict[str, Any]]] = {k: [] for k in SHARED_MAPPINGS}
     for rec in records:
-        mine = rec.get("params") if rec is not None else None
-        same = next((p for p in seen if p == mine), None) if isinstance(mine, dict) else None
-        if same is not None:
-            rec["params"] = same
-        elif isinstance(mine, dict):
-            seen = [mine, *seen[: SHARED_PARAMS - 1]]
-        yield rec
+        if rec is None:
+            yield rec
+            continue
+        out = {}
+        for key, value in rec.items():
+            if key in seen and isinstance(value, dict):
+                same = next((v for v in seen[key] if v == value), None)
+                if same is None:
+                    same = _interned(value)
+                    seen[key] = [same, *seen[key][: SHARED_PARAMS - 1]]
+                value = same
+            else:
+                value = _interned(value)
+            out[sys.intern(key)] = value
+        yield out
 
 
 def why(exc: BaseException) -> str:

@@ -33,8 +33,8 @@ from campaign.store.layout import (
     LOCK,
     META,
     TMP,
+    compact_records,
     read_record,
-    share_params,
     swept_columns,
     table_schema,
     why,
@@ -244,7 +244,7 @@ class Store:
         if not self.jobs_dir.is_dir():
             return []
         recs = (read_record(p) for p in sorted(self.jobs_dir.glob("*.json"), key=str))
-        return list(share_params(r for r in recs if r is not None))
+        return list(compact_records(r for r in recs if r is not None))
 
     def done_records(self) -> dict[str, dict[str, Any]]:
         """The records that say 'done', by job id."""
