@@ -77,6 +77,12 @@ def row_quantiles(values: np.ndarray, q: list[float]) -> np.ndarray:
     return out
 
 
+TILE_ROWS = 16
+"""Rows of a bootstrap product are padded to a multiple of this: the largest row tile of
+OpenBLAS's double-precision kernels (4 on Haswell, 16 with AVX-512). A row's means are then
+the same bits at any position in any product of full tiles (checked: 16 to 256 rows, offsets
+1 to 77)."""
+
 RESAMPLE_SLICE = 256
 """Bootstrap resamples weighted at a time: the float64 weights of at most 511 resamples of
 11,000 seeds take 45 MB, against 178 MB for all 2,000."""
@@ -96,11 +102,11 @@ def _block_stats(
     v: np.ndarray, n_boot: int, seed: int, level: float, chunk: int = 256
 ) -> dict[str, np.ndarray]:
     """Statistics of each row of ``v`` (G, n): all groups of one sample size, vectorised
-    (the bootstrap means ``chunk`` groups at a time: 4 MB with 2,000 resamples). The last
-    chunk is padded with zero rows to ``chunk`` rows, so every product has the same shape and
-    every row is a full tile of the BLAS kernel: a group's means, and so its interval, are the
-    same bits whichever groups are summarised beside it (a product's edge rows take other
-    kernels, whose sums round differently)."""
+    (the bootstrap means ``chunk`` groups at a time: 4 MB with 2,000 resamples). A chunk is
+    padded with zero rows to a multiple of ``TILE_ROWS``, so every row is in a full tile of the
+    BLAS kernel: a group's means, and so its interval, are the same bits whichever groups are
+    summarised beside it (a product's edge rows take other kernels, whose sums round
+    differently)."""
     g, n = v.shape
     q = np.percentile(v, [5.0, 50.0, 95.0], axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -117,8 +123,9 @@ def _block_stats(
                 weights = boot_counts(n, n_boot, seed)[b0:b1].T / n  # (n, b1 - b0)
                 for start in range(0, g, chunk):
                     rows = v[start : start + chunk]
-                    if len(rows) < chunk:
-                        rows = np.vstack([rows, np.zeros((chunk - len(rows), n))])
+                    pad = -len(rows) % TILE_ROWS
+                    if pad:
+                        rows = np.vstack([rows, np.zeros((pad, n))])
                     means[start : start + chunk, b0:b1] = (rows @ weights)[: len(means) - start]
                 del weights
         for start in range(0, g, chunk):
@@ -227,36 +234,57 @@ def seed_statistics(
 
 
 def repeated_statistics(
-    first: pd.DataFrame, values: dict[str, np.ndarray], by: list[str], n_boot: int = N_BOOT,
-    seed: int = BOOT_SEED, level: float = LEVEL,
+    pieces: list[tuple[pd.DataFrame, dict[str, np.ndarray]]], by: list[str],
+    n_boot: int = N_BOOT, seed: int = BOOT_SEED, level: float = LEVEL,
 ) -> pd.DataFrame:
-    """:func:`seed_statistics` of a frame whose rows are blocks with the ``by`` columns of
-    ``first`` (one crossing's factor rows of one piece: its orientations), one block per seed,
-    given its value columns only: the same table, without the frame.
+    """:func:`seed_statistics` of frames whose rows are blocks with the ``by`` columns of a
+    first block (one crossing's factor rows of one piece: its orientations), one block per
+    seed, given their value columns only: the same rows, without the frames, in the order of
+    the pieces, then of the columns (sort them as one call on all the rows would order them).
 
     Parameters
     ----------
-    first : DataFrame
-        The first block's rows (at least the ``by`` columns).
-    values : dict of ndarray
-        Column -> its values over all the blocks, block after block (``len(first)`` each).
+    pieces : list of (DataFrame, dict of ndarray)
+        Per frame, its first block's rows (at least the ``by`` columns) and its value columns
+        (column -> values over all the blocks, block after block).
     by : list of str
         Grouping columns.
-    """
-    codes = group_codes(first, by)
-    groups, at = np.unique(codes, return_index=True)
-    keys = first.iloc[at][by].reset_index(drop=True)
-    once = len(groups) == len(first)  # each group one row of a block (a permutation)
-    out = []
-    for col, v in values.items():
-        v = np.asarray(v, float)
-        blocks = v.size // max(1, len(first))
-        if once and np.isfinite(v).all():  # the groups are the block's rows: one row each
-            st = row_statistics(v.reshape(blocks, len(first)).T[np.argsort(codes)], n_boot,
-                                seed, level)
-        else:
-            st = grouped_statistics(v, np.tile(codes, blocks), len(groups), n_boot, seed,
-                                    level)
-        out.append(keys.assign(quantity=col, **st))
-    return pd.concat(out, ignore_index=True)
 
+    Notes
+    -----
+    The groups of every piece whose column is all finite and that has one row per group in a
+    block are summarised in one :func:`row_statistics` call (one set of products for many
+    small pieces); the others by :func:`grouped_statistics`. A group's statistics do not
+    depend on the groups beside it (:func:`_block_stats`), so these are the bits of
+    :func:`seed_statistics`.
+    """
+    stacked, parts = [], []
+    for first, values in pieces:
+        codes = group_codes(first, by)
+        groups, at = np.unique(codes, return_index=True)
+        keys = first.iloc[at][by].reset_index(drop=True)
+        once = len(groups) == len(first)  # each group one row of a block
+        for col, v in values.items():
+            v = np.asarray(v, float)
+            blocks = v.size // max(1, len(first))
+            if once and np.isfinite(v).all():  # the groups are the block's rows
+                stacked.append(v.reshape(blocks, len(first)).T[np.argsort(codes)])
+                parts.append((keys, col, None))
+            else:
+                parts.append((keys, col, grouped_statistics(
+                    v, np.tile(codes, blocks), len(groups), n_boot, seed, level)))
+    if stacked:
+        widths = {m.shape[1] for m in stacked}
+        together = {w: [m for m in stacked if m.shape[1] == w] for w in widths}
+        done = {w: row_statistics(np.vstack(ms), n_boot, seed, level)
+                for w, ms in together.items()}
+        taken = dict.fromkeys(widths, 0)
+    out = []
+    for keys, col, st in parts:
+        if st is None:  # the next rows of its width's stacked statistics
+            w = stacked.pop(0).shape[1]
+            a = taken[w]
+            st = {k: v[a : a + len(keys)] for k, v in done[w].items()}
+            taken[w] = a + len(keys)
+        out.append(keys.assign(quantity=col, **st))
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame()

@@ -43,18 +43,23 @@ class FactorSpill:
 
     def __init__(self, directory: str | Path):
         self.directory = Path(directory)
-        self.files: list[list[Path]] = []  # per piece, its files in job order
+        self.files: list[list[Path]] = []  # the blocks' job rows, then each piece's files
 
     def add(self, pieces: list[FactorRows]) -> None:
-        """Append one block's pieces (in :func:`scenario_factors` order)."""
+        """Append one block's pieces (in :func:`scenario_factors` order). The block's job
+        rows, which its pieces share, are written once."""
         if not self.files:
             tag = uuid.uuid4().hex
-            self.files = [[self.directory / f"{tag}.piece{k}.pickle"] for k in range(len(pieces))]
-        if len(pieces) != len(self.files):
+            self.files = [[self.directory / f"{tag}.piece{k}.pickle"]
+                          for k in range(len(pieces) + 1)]
+        if len(pieces) + 1 != len(self.files):
             raise ValueError("a block of crossings has other factor pieces than the first")
-        for files, piece in zip(self.files, pieces, strict=True):
+        metas = list({id(p.meta): p.meta for p in pieces}.values())
+        which = {id(m): i for i, m in enumerate(metas)}
+        records = [metas, *((which[id(p.meta)], p.repeat, p.columns) for p in pieces)]
+        for files, record in zip(self.files, records, strict=True):
             with open(files[-1], "ab") as fh:
-                pickle.dump(piece, fh, protocol=pickle.HIGHEST_PROTOCOL)
+                pickle.dump(record, fh, protocol=pickle.HIGHEST_PROTOCOL)
 
     def extend(self, later: FactorSpill) -> None:
         """Take the rows of the crossings that follow these (a scenario's next part)."""
@@ -67,17 +72,26 @@ class FactorSpill:
     def pieces(self) -> Iterator[list[FactorRows]]:
         """Each piece's blocks, in order (its files are removed once read)."""
         files, self.files = self.files, []
-        for group in files:
-            blocks = []
-            for path in group:
-                with open(path, "rb") as fh:
-                    while True:
-                        try:
-                            blocks.append(pickle.load(fh))  # noqa: S301 - this task's own file
-                        except EOFError:
-                            break
-                path.unlink()
-            yield blocks
+        if not files:
+            return
+        metas = _records(files[0])
+        for group in files[1:]:
+            yield [FactorRows(metas[b][i], repeat, columns)
+                   for b, (i, repeat, columns) in enumerate(_records(group))]
+
+
+def _records(paths: list[Path]) -> list:
+    """What :meth:`FactorSpill.add` appended to these files, in order (removed once read)."""
+    out = []
+    for path in paths:
+        with open(path, "rb") as fh:
+            while True:
+                try:
+                    out.append(pickle.load(fh))  # noqa: S301 - this task's own file
+                except EOFError:
+                    break
+        path.unlink()
+    return out
 
 
 class ArrayLists:
@@ -162,7 +176,7 @@ def ordered_summary(parts: list[pd.DataFrame]) -> pd.DataFrame:
 
 
 def _first_job(rows: FactorRows) -> FactorRows:
-    """The rows of a block's first crossing."""
+    """The rows of the first crossing."""
     cols = {k: v if isinstance(v, str) else v[: rows.repeat] for k, v in rows.columns.items()}
     return FactorRows(rows.meta.iloc[:1], rows.repeat, cols)
 
@@ -175,17 +189,28 @@ def _values(blocks: list[FactorRows], column: str) -> np.ndarray:
                            for b in blocks])
 
 
-def _row_groups(blocks: list[FactorRows]) -> Iterator[list[FactorRows]]:
-    """Consecutive blocks of about ``PART_ROWS`` rows together."""
-    group, rows = [], 0
-    for b in blocks:
-        group.append(b)
-        rows += len(b.meta) * b.repeat
-        if rows >= PART_ROWS:
-            yield group
-            group, rows = [], 0
-    if group:
-        yield group
+def _merged(blocks: list[FactorRows], metas: dict[tuple[int, ...], pd.DataFrame]
+            ) -> FactorRows:
+    """A piece's blocks as one :class:`FactorRows` over all their crossings (every array at
+    its full length); ``metas``: the joined job rows of the blocks, by the blocks' ids, shared
+    by the pieces (one join per scenario, not per piece and group of rows)."""
+    key = tuple(id(b.meta) for b in blocks)
+    if key not in metas:
+        metas.clear()  # the blocks of another set of job rows: the last is not needed again
+        metas[key] = concat_frames([b.meta for b in blocks])
+    cols = {name: v if isinstance(v, str) else _values(blocks, name)
+            for name, v in blocks[0].columns.items()}
+    return FactorRows(metas[key], blocks[0].repeat, cols)
+
+
+def _row_slices(rows: FactorRows) -> Iterator[FactorRows]:
+    """Consecutive crossings' rows, about ``PART_ROWS`` at a time (views)."""
+    size = max(1, PART_ROWS // max(1, rows.repeat))
+    for a in range(0, len(rows.meta), size):
+        b = min(a + size, len(rows.meta))
+        yield FactorRows(rows.meta.iloc[a:b], rows.repeat, {
+            k: v if isinstance(v, str) else v[a * rows.repeat : b * rows.repeat]
+            for k, v in rows.columns.items()})
 
 
 def factor_tables(pieces: Iterator[list[FactorRows]], n_boot: int, seed: int,
@@ -214,16 +239,23 @@ def factor_tables(pieces: Iterator[list[FactorRows]], n_boot: int, seed: int,
         The rows without a theta, in the table's order.
     """
     frames, summaries, kept = [], [], []
+    small: list[tuple[pd.DataFrame, dict[str, np.ndarray]]] = []  # one row a crossing
     writer: pq.ParquetWriter | None = None
+    metas: dict[tuple[int, ...], pd.DataFrame] = {}
     try:
         for blocks in pieces:
-            first = rows_frame([_first_job(blocks[0])])
+            piece = _merged(blocks, metas)
+            del blocks
+            first = rows_frame([_first_job(piece)])
             by = [*scenario_columns(first.columns), "moment", "theta"]
-            values = {c: _values(blocks, c) for c in FACTOR_VALUES}
-            summaries.append(repeated_statistics(first, values, by, n_boot, seed))
+            values = {c: piece.columns[c] for c in FACTOR_VALUES}
+            if len(first) == 1:  # summarised together at the end
+                small.append((first, values))
+            else:
+                summaries.append(repeated_statistics([(first, values)], by, n_boot, seed))
             del values
-            for group in _row_groups(blocks):
-                frame = rows_frame(group)
+            for rows in _row_slices(piece):
+                frame = rows_frame([rows])
                 kept.append(frame[frame["theta"].isna()])
                 if out is None:
                     frames.append(frame)
@@ -231,13 +263,16 @@ def factor_tables(pieces: Iterator[list[FactorRows]], n_boot: int, seed: int,
                 if writer is None:
                     schema = frame_schema(frame)
                     writer = pq.ParquetWriter(out, schema, **writer_options(schema))
-                for piece in arrow_slices(frame, writer.schema):
-                    writer.write_table(piece)
+                for table in arrow_slices(frame, writer.schema):
+                    writer.write_table(table)
                 del frame
-            del blocks
+            del piece
     finally:
         if writer is not None:
             writer.close()
+    if small:
+        by = [*scenario_columns(small[0][0].columns), "moment", "theta"]
+        summaries.append(repeated_statistics(small, by, n_boot, seed))
     factors: pd.DataFrame | Path = concat_frames(frames) if out is None or writer is None \
         else out
     return factors, ordered_summary(summaries), concat_frames(kept).reset_index(drop=True)
