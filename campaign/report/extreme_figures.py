@@ -145,7 +145,9 @@ def extreme_figures(stats: StatsTables) -> list[tuple[str, str, Callable[[], Fig
                         for c in show)
         slug = "".join(ch if ch.isalnum() or ch in "._-" else "-" for ch in slug)
         where = _scenario_title(scen, show)
-        f = stats.factors[_select(stats.factors, scen) & stats.factors["theta"].isna()]
+        f = stats.factors[_select(stats.factors, scen) & stats.factors["theta"].isna()
+                          & stats.factors["moment"].isin(EV_MOMENTS)]
+        f = f[[*keys, "moment", "theta", "fdaf"]]  # what the plot draws: the recipe travels
         e = ext[_select(ext, scen)]
         out.append((f"extremes_{slug}.png",
                     f"FDAF probability plot with Gumbel and GEV fits, {where}",

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from campaign.columns import is_swept_column, key_unit
+from campaign.columns import PLANE_MOMENTS, is_swept_column, key_unit
 from campaign.report import parameters
 from campaign.report.deck_outline import DeckOutline, scenario_deck
 from campaign.report.extreme_figures import EXTREMES_CSV, extreme_figures
@@ -31,7 +31,12 @@ from campaign.report.figures import (
     theta_figure,
 )
 from campaign.report.findings import scenario_label, swept_label
-from campaign.report.summary_table import LABELS, scenario_columns, varying_columns
+from campaign.report.summary_table import (
+    LABELS,
+    SUMMARY_MOMENTS,
+    scenario_columns,
+    varying_columns,
+)
 from campaign.report.trend_figures import (
     chosen_context,
     other_keys_of,
@@ -236,7 +241,9 @@ def planes_group(ctx: FigureContext) -> FigureGroup | None:
     show = varying_columns(factors)
     path_keys = [k for k in scenario_columns(factors) if k != "speed"]
     out = []
-    for scen, g in _frames(factors, path_keys):
+    # the plane types' envelope rows over theta: what the curves draw (a recipe travels)
+    curves = factors[factors["theta"].notna() & factors["moment"].isin(list(PLANE_MOMENTS))]
+    for scen, g in _frames(curves, path_keys):
         crit = _matching(ctx.stats.critical, scen)
         slug, where = _slug(scen, show), _path(ctx, scen)
         out.append(ReportFigure(
@@ -288,6 +295,14 @@ def _increment_figures(ctx: FigureContext) -> list[ReportFigure]:
         partial(increment_figure, inc))]
 
 
+def _box_rows(factors: pd.DataFrame, quantity: str) -> pd.DataFrame:
+    """What a box plot of ``quantity`` draws: the crossings' rows of the summary moment types,
+    the scenario keys and that column (a recipe travels to a worker process: at 10^5
+    crossings the whole table's rows are 0.2 GB)."""
+    f = factors[factors["theta"].isna() & factors["moment"].isin(SUMMARY_MOMENTS)]
+    return f[[*scenario_columns(f), "moment", "theta", quantity]]
+
+
 def amplification_group(ctx: FigureContext) -> FigureGroup:
     """Box plots and speed curves of the FDAF and the DAF at the reference node."""
     factors, summary = _not_small(ctx, ctx.stats.factors), _not_small(ctx, ctx.stats.summary)
@@ -308,7 +323,7 @@ def amplification_group(ctx: FigureContext) -> FigureGroup:
             "(path/speed in m/s): box from the 25th to the 75th percentile with the median, "
             "whiskers to the furthest crossing within 1.5 times the box height, circles beyond; "
             f"red dashed: code factor {ctx.code_factor:g}. Small moments are left out.",
-            partial(daf_box_figure, factors, q, ctx.code_factor)))
+            partial(daf_box_figure, _box_rows(factors, q), q, ctx.code_factor)))
     return FigureGroup("How much do the dynamics amplify the moments?",
                        tuple(out + _increment_figures(ctx)))
 

@@ -110,9 +110,11 @@ def drawn_factors(factors: pd.DataFrame, jobs: pd.DataFrame) -> pd.DataFrame:
     """The per-crossing factor rows over theta of the summary moment types, with one column
     per random parameter (its drawn value, joined on ``job_id``)."""
     keys = random_keys(jobs)
+    if not keys:  # an empty frame of its own (a view would keep a filtered copy alive)
+        return factors.iloc[:0].copy()
     f = factors[factors["theta"].isna() & factors["moment"].isin(SUMMARY_MOMENTS)]
-    if not keys or f.empty:
-        return f.iloc[:0]
+    if f.empty:
+        return f.iloc[:0].copy()
     draws = jobs[["job_id", "draws"]].dropna(subset=["draws"])
     values = pd.DataFrame({"job_id": draws["job_id"],
                            **{k: [d.get(k) for d in draws["draws"]] for k in keys}})

@@ -183,10 +183,10 @@ def _first_job(rows: FactorRows) -> FactorRows:
 
 def _values(blocks: list[FactorRows], column: str) -> np.ndarray:
     """A value column over the blocks' rows, in order (a per-orientation array repeated for
-    each crossing, as :func:`~campaign.analysis.factors.rows_frame` does)."""
-    return np.concatenate([np.tile(b.columns[column], len(b.meta))
-                           if b.columns[column].size == b.repeat else b.columns[column]
-                           for b in blocks])
+    each crossing, as :func:`~campaign.analysis.factors.rows_frame` does); the blocks' arrays
+    of it are let go as it is made."""
+    parts = [(b.columns.pop(column), len(b.meta), b.repeat) for b in blocks]
+    return np.concatenate([np.tile(a, n) if a.size == repeat else a for a, n, repeat in parts])
 
 
 def _merged(blocks: list[FactorRows], metas: dict[tuple[int, ...], pd.DataFrame]
@@ -199,7 +199,7 @@ def _merged(blocks: list[FactorRows], metas: dict[tuple[int, ...], pd.DataFrame]
         metas.clear()  # the blocks of another set of job rows: the last is not needed again
         metas[key] = concat_frames([b.meta for b in blocks])
     cols = {name: v if isinstance(v, str) else _values(blocks, name)
-            for name, v in blocks[0].columns.items()}
+            for name, v in list(blocks[0].columns.items())}
     return FactorRows(metas[key], blocks[0].repeat, cols)
 
 
@@ -251,8 +251,9 @@ def factor_tables(pieces: Iterator[list[FactorRows]], n_boot: int, seed: int,
             values = {c: piece.columns[c] for c in FACTOR_VALUES}
             if len(first) == 1:  # summarised together at the end
                 small.append((first, values))
-            else:
-                summaries.append(repeated_statistics([(first, values)], by, n_boot, seed))
+            else:  # a column at a time: one column's copies of its orientations' samples
+                summaries += [repeated_statistics([(first, {c: v})], by, n_boot, seed)
+                              for c, v in values.items()]
             del values
             for rows in _row_slices(piece):
                 frame = rows_frame([rows])
