@@ -204,6 +204,26 @@ def test_status_half_widths_are_the_summary_intervals(store, streamed):
     assert len(rows) == 9 and all(r[-2] == str(SEEDS) for r in rows)
 
 
+def test_a_spooling_worker_spills_and_gives_the_same_tables(store, tmp_path):
+    # With a spool directory a scenario's factor rows and node DAF go to files as its blocks
+    # are reduced (one crossing a block here: many appends); the factors table comes back as
+    # its Parquet file, the spilled files are gone, and every table is the in-memory one.
+    sj = scenario_jobs(api.open_store(store).jobs())[0]
+    params = StatsParams(n_boot=N_BOOT)
+    want = scenario_tables(str(store), sj, params)
+    spool = tmp_path / "spool"
+    spool.mkdir()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(scenario_module, "CHUNK_VALUES", 1)
+        got = scenario_tables(str(store), sj, params, spool=str(spool))
+    assert isinstance(got["factors"], Path)
+    assert sorted(p.name for p in spool.iterdir()) == [got["factors"].name]
+    pd.testing.assert_frame_equal(pd.read_parquet(got.pop("factors")),
+                                  want.pop("factors"), check_exact=True)
+    for name, frame in want.items():
+        pd.testing.assert_frame_equal(got[name], frame, check_exact=True, obj=name)
+
+
 def test_a_worker_without_the_store_fails_in_one_line(store, tmp_path):
     sj = scenario_jobs(api.open_store(store).jobs())[0]
     with pytest.raises(ReportError, match="file system"):

@@ -94,31 +94,35 @@ def _records(paths: list[Path]) -> list:
     return out
 
 
-class ArrayLists:
-    """Named lists of arrays held in memory (the interface of :class:`ArraySpill`)."""
+class _Named:
+    """Named lists (of arrays, or of the files holding them), in the order they came."""
 
     def __init__(self) -> None:
-        self.lists: dict[str, list[np.ndarray]] = {}
+        self.entries: dict[str, list] = {}
+
+    def extend(self, later: _Named) -> None:
+        """Take the arrays of the crossings that follow these (a scenario's next part)."""
+        for name, items in later.entries.items():
+            self.entries.setdefault(name, []).extend(items)
+        later.entries = {}
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(list(self.entries))
+
+
+class ArrayLists(_Named):
+    """Named lists of arrays held in memory (the interface of :class:`ArraySpill`)."""
 
     def append(self, name: str, array: np.ndarray) -> None:
         """Append one block's array to ``name``."""
-        self.lists.setdefault(name, []).append(array)
-
-    def extend(self, later: ArrayLists) -> None:
-        """Take the arrays of the crossings that follow these (a scenario's next part)."""
-        for name, arrays in later.lists.items():
-            self.lists.setdefault(name, []).extend(arrays)
-        later.lists = {}
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(list(self.lists))
+        self.entries.setdefault(name, []).append(array)
 
     def pop(self, name: str) -> list[np.ndarray]:
         """The arrays of ``name`` in order (let go here)."""
-        return self.lists.pop(name)
+        return self.entries.pop(name)
 
 
-class ArraySpill:
+class ArraySpill(_Named):
     """Named lists of arrays (a scenario's per-node DAF of each moment type, block after
     block), one append-only file per name; read back one name at a time.
 
@@ -129,29 +133,20 @@ class ArraySpill:
     """
 
     def __init__(self, directory: str | Path):
+        super().__init__()
         self.directory = Path(directory)
-        self.files: dict[str, list[Path]] = {}
         self.tag = uuid.uuid4().hex
 
     def append(self, name: str, array: np.ndarray) -> None:
         """Append one block's array to ``name``."""
-        files = self.files.setdefault(name, [self.directory / f"{self.tag}.{name}.npy"])
+        files = self.entries.setdefault(name, [self.directory / f"{self.tag}.{name}.npy"])
         with open(files[-1], "ab") as fh:
             np.save(fh, array, allow_pickle=False)
-
-    def extend(self, later: ArraySpill) -> None:
-        """Take the arrays of the crossings that follow these (a scenario's next part)."""
-        for name, files in later.files.items():
-            self.files.setdefault(name, []).extend(files)
-        later.files = {}
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(list(self.files))
 
     def pop(self, name: str) -> list[np.ndarray]:
         """The arrays of ``name`` in order (its files are removed once read)."""
         out = []
-        for path in self.files.pop(name):
+        for path in self.entries.pop(name):
             size = path.stat().st_size
             with open(path, "rb") as fh:
                 while fh.tell() < size:
