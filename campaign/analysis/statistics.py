@@ -258,7 +258,8 @@ def repeated_statistics(
     depend on the groups beside it (:func:`_block_stats`), so these are the bits of
     :func:`seed_statistics`.
     """
-    stacked, parts = [], []
+    stacked: dict[int, list[np.ndarray]] = {}  # seeds -> the row blocks of that many seeds
+    parts = []  # (keys, column, statistics or (seeds, first row in that stack))
     for first, values in pieces:
         codes = group_codes(first, by)
         groups, at = np.unique(codes, return_index=True)
@@ -268,23 +269,18 @@ def repeated_statistics(
             v = np.asarray(v, float)
             blocks = v.size // max(1, len(first))
             if once and np.isfinite(v).all():  # the groups are the block's rows
-                stacked.append(v.reshape(blocks, len(first)).T[np.argsort(codes)])
-                parts.append((keys, col, None))
+                rows = stacked.setdefault(blocks, [])
+                parts.append((keys, col, (blocks, sum(len(r) for r in rows))))
+                rows.append(v.reshape(blocks, len(first)).T[np.argsort(codes)])
             else:
                 parts.append((keys, col, grouped_statistics(
                     v, np.tile(codes, blocks), len(groups), n_boot, seed, level)))
-    if stacked:
-        widths = {m.shape[1] for m in stacked}
-        together = {w: [m for m in stacked if m.shape[1] == w] for w in widths}
-        done = {w: row_statistics(np.vstack(ms), n_boot, seed, level)
-                for w, ms in together.items()}
-        taken = dict.fromkeys(widths, 0)
+    done = {w: row_statistics(np.vstack(rows), n_boot, seed, level)
+            for w, rows in stacked.items()}
     out = []
     for keys, col, st in parts:
-        if st is None:  # the next rows of its width's stacked statistics
-            w = stacked.pop(0).shape[1]
-            a = taken[w]
-            st = {k: v[a : a + len(keys)] for k, v in done[w].items()}
-            taken[w] = a + len(keys)
+        if isinstance(st, tuple):  # rows of its stack's statistics
+            (w, a), n = st, len(keys)
+            st = {k: v[a : a + n] for k, v in done[w].items()}
         out.append(keys.assign(quantity=col, **st))
     return pd.concat(out, ignore_index=True) if out else pd.DataFrame()
