@@ -35,7 +35,7 @@ from campaign.config.loading import validate_config
 from campaign.engine import Envelopes
 from campaign.physics.solvers.interaction import SolverError
 from campaign.stats import stats_tables as tables_module
-from campaign.stats.scenario_stream import scenario_jobs
+from campaign.stats.scenario_jobs import scenario_jobs
 from campaign.stats.stats_tables import StatsTables, compute_stats, process_mapper, stats_current
 from campaign.store.verify import verify_store
 

@@ -47,7 +47,8 @@ from campaign.stats.backends import stats_mapper
 from campaign.stats.ci_precision import hw_column, precision_table
 from campaign.stats.folder import TableSink, spool_tables
 from campaign.stats.plane_stream import enveloped_factors
-from campaign.stats.scenario_stream import ScenarioJobs, StatsParams, scenario_jobs, scenario_tables
+from campaign.stats.scenario_jobs import ScenarioJobs, scenario_jobs
+from campaign.stats.scenario_stream import StatsParams, scenario_tables
 from campaign.stats.stats_tables import (
     compute_stats,
     load_stats,

@@ -26,7 +26,7 @@ from campaign.config.loading import load_config, validate_config
 from campaign.run.plan import expand_jobs, make_plan
 from campaign.run.record import store_meta
 from campaign.stats import scenario_stream
-from campaign.stats.scenario_stream import ScenarioJobs, scenario_jobs
+from campaign.stats.scenario_jobs import ScenarioJobs, scenario_jobs
 from campaign.stats.stats_tables import compute_stats, table_names
 from campaign.store.compact import compact_store
 from campaign.store.layout import SCHEMAS, table_schema

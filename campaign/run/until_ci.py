@@ -32,7 +32,7 @@ from campaign.run.job import Job
 from campaign.run.plan import Plan
 from campaign.run.record import planned_row, static_id, store_meta
 from campaign.stats.ci_precision import DEFAULT_MOMENTS, FdafReader, parse_moments
-from campaign.stats.scenario_stream import ScenarioJobs
+from campaign.stats.scenario_jobs import ScenarioJobs
 from campaign.store.store import Store
 
 log = logging.getLogger(__name__)

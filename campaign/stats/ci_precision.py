@@ -18,7 +18,7 @@ import pandas as pd
 from campaign.analysis.amplification import DAF_REL_TOL, amplification
 from campaign.analysis.statistics import BOOT_SEED, N_BOOT, grouped_statistics
 from campaign.columns import MOMENTS, PLANE_MOMENTS, scenario_columns
-from campaign.stats.scenario_stream import ScenarioJobs, scenario_jobs, with_swept
+from campaign.stats.scenario_jobs import ScenarioJobs, scenario_jobs, with_swept
 from campaign.stats.store_reader import Store, read_cube
 
 PRECISION_MOMENTS = {**MOMENTS, **PLANE_MOMENTS}

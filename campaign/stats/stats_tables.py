@@ -45,15 +45,12 @@ from campaign.stats.folder import (
 )
 from campaign.stats.layer_process import PendingLayers, config_layers
 from campaign.stats.plane_stream import FactorEnvelope, enveloped_factors
+from campaign.stats.scenario_jobs import ScenarioJobs, scenario_jobs, split_scenario, with_swept
 from campaign.stats.scenario_stream import (
-    ScenarioJobs,
     StatsParams,
     reduced_tables,
-    scenario_jobs,
     scenario_reductions,
     scenario_tables,
-    split_scenario,
-    with_swept,
 )
 from campaign.stats.store_reader import (
     STATS_DIR,
@@ -169,7 +166,7 @@ def _plan(scenarios: list[ScenarioJobs], workers: int) -> list[tuple[int, Scenar
 
     A scenario at a time per process leaves processes idle while the last scenarios run (the
     ninth of nine on two processes: 6 s alone at 400 seeds): those are split into parts
-    (:func:`~campaign.stats.scenario_stream.split_scenario`) so that every process has one."""
+    (:func:`~campaign.stats.scenario_jobs.split_scenario`) so that every process has one."""
     left = len(scenarios) % workers if workers > 1 else 0
     tasks = []
     for i, sj in enumerate(scenarios):
