@@ -41,6 +41,7 @@ root_seed: 7
 
 ONE_SPAN_DIGESTS = {
     "Haswell": "d6d793ed5cfcb8d273c93925f4fb2bd3a52cd5086469b3bd0bc169ebf1b8ef66",
+    "SkylakeX": "2c5700a178208f3cd1ea555ede4da5ce78775db29215dc61ae19ff13c313b27e",
 }
 """SHA-256 of the 9 m deck's envelopes (below) by OpenBLAS kernel family, at one BLAS thread
 (as campaign jobs run): the code before continuous and skew decks existed (commit aec2086) gives

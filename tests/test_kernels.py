@@ -220,7 +220,7 @@ def test_the_low_rank_coupled_steps_equal_the_dense_elimination():
     model = engine.build_model(PlateParams(length=26.0, spans=(8.0, 10.0, 8.0), n_x=26,
                                            n_y=9), TruckParams(), SolverParams())
     system, vehicle = model.system, model.vehicle
-    assert system.low_rank_steps
+    assert not system.first_release
     road = engine.road_for(model, RoadParams(), np.random.default_rng(5), 20.0)
     kin = kinematics(vehicle, system.bridge.length, model.y_centre(1.5), 20.0,
                      model.solver.dt, RoadParams().approach, road, model.solver.free_vibration)
@@ -246,24 +246,27 @@ def test_the_one_span_square_deck_keeps_the_dense_coupled_steps():
     coarse = {"n_x": 9, "n_y": 9}
     plain = engine.build_model(PlateParams(**coarse), TruckParams(), SolverParams())
     skew = engine.build_model(PlateParams(skew=20.0, **coarse), TruckParams(), SolverParams())
-    assert not plain.system.low_rank_steps and skew.system.low_rank_steps
+    assert plain.system.first_release and not skew.system.first_release
 
 
-def test_the_sparse_rows_product_equals_the_dense_product():
-    # blocks of steps, each over the rows of its nonzero weights, and the outputs past the last
-    # whole tile over all rows: the dense product's terms without its zeros
+def test_the_loaded_rows_and_modal_products_equal_the_dense_product():
+    # blocks of steps, each over the rows of its nonzero weights, then the modes' product added
+    # in place: the dense product's terms without its zeros
     from campaign.physics.solvers import modal_solver
 
     rng = np.random.default_rng(4)
-    n_k, n_out, n_s = 90, 301, 203
+    n_k, n_m, n_out, n_s = 70, 20, 301, 203
     rows = rng.normal(size=(n_k, n_out))
+    modes = rng.normal(size=(n_out, n_m))
     weights = np.zeros((n_k, n_s))
-    for t in range(n_s):  # a few moving loads' basis points, then modal coordinates
-        weights[(np.arange(4) + t // 8) % 70, t] = rng.normal(size=4)
-    weights[70:] = rng.normal(size=(20, n_s))
+    for t in range(n_s):  # a few moving loads' basis points
+        weights[(np.arange(4) + t // 8) % n_k, t] = rng.normal(size=4)
+    modal = rng.normal(size=(n_s, n_m))
     out = np.empty((n_out, n_s))
-    modal_solver._sparse_rows_product(rows, weights, out)
+    modal_solver._loaded_rows_product(rows, weights, out)
     np.testing.assert_allclose(out, rows.T @ weights, rtol=1e-13, atol=1e-13)
+    modal_solver._add_modal_outputs(modes, modal, out)
+    np.testing.assert_allclose(out, rows.T @ weights + modes @ modal.T, rtol=1e-13, atol=1e-12)
 
 
 def test_compiled_linear_recurrence_equals_the_scan_and_the_plain_loop():

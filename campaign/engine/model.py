@@ -155,16 +155,25 @@ def with_vehicle(model: Model, truck: TruckParams | VehicleChoice | Vehicle | st
 
 def envelopes_from_outputs(model: Model, outputs: np.ndarray) -> Envelopes:
     """Per-node envelopes (kN m/m) from moment histories (n_t, n_out) in N m/m."""
+    n_moments = len(model.system.bridge.components) * model.system.bridge.node_x.size
+    return _envelopes_of_moments(model, outputs[:, :n_moments] / 1e3)
+
+
+def _envelopes_of_moments(model: Model, moments: np.ndarray) -> Envelopes:
+    """Per-node envelopes (kN m/m) from moment histories (n_t, n_components x n_nodes) in
+    kN m/m (component-major columns, as the outputs)."""
     br = model.system.bridge
     n_nodes = br.node_x.size
     comps = {
-        name: outputs[:, k * n_nodes : (k + 1) * n_nodes] / 1e3
+        name: moments[:, k * n_nodes : (k + 1) * n_nodes]
         for k, name in enumerate(br.components)
     }
     extremes = {name: (m.max(axis=0), m.min(axis=0)) for name, m in comps.items()}
+    # max and min propagate NaN and show an infinity: finite extremes mean finite histories
+    finite = all(np.isfinite(a).all() for pair in extremes.values() for a in pair)
     if model.is_plate and model.theta_deg.size:
         mn_max, mn_min, mnt_max, mnt_min = plane_envelopes(
-            comps["mx"], comps["my"], comps["mxy"], model.theta_deg
+            comps["mx"], comps["my"], comps["mxy"], model.theta_deg, finite=finite
         )
         design = wood_armer_envelopes(comps["mx"], comps["my"], comps["mxy"])
     else:
@@ -300,4 +309,7 @@ def crossing_envelopes(
         raise ContactLossError(
             f"wheel contact lost: minimum tyre force {info.min_tyre_force:.0f} N < 0"
         )
-    return envelopes_from_outputs(model, resp.outputs), info
+    # the response is this call's own: its histories become kN m/m in place (the same values
+    # as a divided copy, without a second array of the crossing's size)
+    moments = np.divide(resp.outputs, 1e3, out=resp.outputs)
+    return _envelopes_of_moments(model, moments), info

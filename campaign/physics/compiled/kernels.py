@@ -38,6 +38,11 @@ import numpy as np
 KERNELS_ENV = "CAMPAIGN_KERNELS"
 """Environment variable: ``numpy`` forces the numpy reference code."""
 
+ANGLE_LANES = 16
+"""The quarter sweep's orientations are padded to a multiple of this (two AVX-512 or four AVX2
+vectors of float64), so its loop over them has no scalar remainder; each orientation's values
+are the same operations either way."""
+
 
 @functools.cache
 def _compiled(module: str = "envelope_loops") -> ModuleType | None:
@@ -70,8 +75,8 @@ def _by_node(*histories: np.ndarray) -> tuple[np.ndarray, ...]:
     return tuple(np.ascontiguousarray(np.asarray(h, dtype=float).T) for h in histories)
 
 
-def plane_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
-                basis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def plane_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray, basis: np.ndarray, *,
+                finite: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Max and min over time of ``(p, q, r)(t) @ basis`` at every node (float64), with
     p = (m_x + m_y)/2, q = (m_x - m_y)/2, r = m_xy.
 
@@ -81,18 +86,21 @@ def plane_sweep(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
         Moment histories (any moment unit; the envelopes are in the same).
     basis : ndarray (3, n_rows)
         Each column maps (p, q, r) to one plane moment.
+    finite : bool
+        The caller has checked that every history value is finite.
 
     Returns
     -------
     hi, lo : ndarray (n_nodes, n_rows)
     """
     rows = _by_node(mx, my, mxy)
-    _check_finite(rows)
+    if not finite:  # the sweeps' max and min assume no NaN
+        _check_finite(rows)
     return _compiled().plane_sweep(*rows, np.ascontiguousarray(basis, dtype=float))
 
 
 def plane_sweep_quarters(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
-                         theta_deg: np.ndarray) -> tuple[np.ndarray, ...]:
+                         theta_deg: np.ndarray, *, finite: bool = False) -> tuple[np.ndarray, ...]:
     """Envelopes over time of m_n and m_nt on a grid of ``4 n_q`` orientations that splits
     into four equal quarters (0 <= t < 45, then t + 45, t + 90, t + 135 degrees).
 
@@ -107,6 +115,8 @@ def plane_sweep_quarters(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
         Moment histories.
     theta_deg : ndarray (4 n_q,)
         The orientations (degrees), e.g. ``plane_angles(1)``; see :func:`quarter_grid`.
+    finite : bool
+        The caller has checked that every history value is finite.
 
     Returns
     -------
@@ -115,8 +125,11 @@ def plane_sweep_quarters(mx: np.ndarray, my: np.ndarray, mxy: np.ndarray,
     n_q = theta_deg.size // 4
     t2 = 2.0 * np.radians(np.asarray(theta_deg[:n_q], dtype=float))
     rows = _by_node(mx, my, mxy)
-    _check_finite(rows)
-    env = _compiled().quarter_plane_sweep(*rows, np.cos(t2), np.sin(t2))  # (n_nodes, 12, n_q)
+    if not finite:  # the sweeps' max and min assume no NaN
+        _check_finite(rows)
+    # the loop over orientations runs in whole vectors: padded with copies of the last one
+    t2 = np.concatenate([t2, np.full(-n_q % ANGLE_LANES, t2[-1])])
+    env = _compiled().quarter_plane_sweep(*rows, np.cos(t2), np.sin(t2))[:, :, :n_q]
     hi, lo = env[:, 0::2], env[:, 1::2]  # quantities p+u, p-u, p-w, p+w, u, w
     mn_max = np.concatenate([hi[:, 0], hi[:, 2], hi[:, 1], hi[:, 3]], axis=1).T
     mn_min = np.concatenate([lo[:, 0], lo[:, 2], lo[:, 1], lo[:, 3]], axis=1).T

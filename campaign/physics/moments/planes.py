@@ -142,6 +142,8 @@ def plane_envelopes(
     theta_deg: ArrayLike,
     chunk: int | None = None,
     dtype: DTypeLike = np.float32,
+    *,
+    finite: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Max and min over time of m_n and m_nt on every plane at every node.
 
@@ -177,6 +179,9 @@ def plane_envelopes(
         within :data:`SWEEP_BYTES`.
     dtype : numpy dtype
         Precision of the numpy sweep (float32 or float64); results are returned as float64.
+    finite : bool
+        The caller has checked that every history value is finite (the compiled sweeps then
+        skip their own check).
 
     Returns
     -------
@@ -188,14 +193,14 @@ def plane_envelopes(
     if chunk is not None and chunk < 1:
         raise ValueError(f"chunk must be >= 1, got {chunk}")
     if kernels.enabled() and kernels.quarter_grid(theta):
-        return kernels.plane_sweep_quarters(mx, my, mxy, theta)
+        return kernels.plane_sweep_quarters(mx, my, mxy, theta, finite=finite)
     direct, mirror = _twist_mirror(theta)
     basis = _plane_basis(theta, np.float64)
     n_theta = theta.shape[0]
     basis = np.concatenate([basis[:n_theta], basis[n_theta:][direct]])
     n_nodes = mx.shape[1]
     if kernels.enabled():
-        hi, lo = kernels.plane_sweep(mx, my, mxy, basis.T)
+        hi, lo = kernels.plane_sweep(mx, my, mxy, basis.T, finite=finite)
     else:
         basis = basis.astype(dtype)
         if chunk is None:

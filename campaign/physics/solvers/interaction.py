@@ -51,13 +51,15 @@ class BridgeSystem:
         Moments at nodes (component-major), then deflection at the probe points.
     n_probe : int
         Number of deflection probes at the end of ``output``.
-    low_rank_steps : bool
-        The modal solver's coupled steps solve each step's Schur complement as a diagonal
-        plus the wheels' low-rank terms
-        (:func:`campaign.physics.compiled.kernels.coupled_newmark_low_rank`, the continuous and
-        skew decks); False: by dense elimination (:func:`~campaign.physics.compiled.kernels.
-        coupled_newmark`), the arithmetic of the one-span deck at skew 0, whose results stay
-        those of the first release bit for bit. The two agree to round-off.
+    first_release : bool
+        True for the one-span deck at skew 0 (and any bridge that is not continuous or skew):
+        the modal solver keeps the first release's arithmetic, bit for bit (its coupled steps by
+        dense elimination, :func:`~campaign.physics.compiled.kernels.coupled_newmark`, and the
+        outputs by one product with :meth:`output_operator`). False (the continuous and skew
+        decks): each step's Schur complement is solved as a diagonal plus the wheels'
+        low-rank terms (:func:`campaign.physics.compiled.kernels.coupled_newmark_low_rank`) and
+        the outputs are the modal product plus the loaded rows of :meth:`influence_rows`. The
+        two agree to round-off.
     """
 
     bridge: Bridge
@@ -69,7 +71,7 @@ class BridgeSystem:
     n_probe: int
     k_lu: object
     output_modes: np.ndarray
-    low_rank_steps: bool = False
+    first_release: bool = True
     _lines: dict = field(default_factory=dict)
     _mode_lines: dict = field(default_factory=dict)
     _operators: dict = field(default_factory=dict)
@@ -83,19 +85,29 @@ class BridgeSystem:
         own = self.load_outputs if hasattr(self.bridge, "moment_load_matrix") else None
         return self._line_table(self._lines, ys, self.output, self.k_solve, own)
 
-    def output_rows(self, ys: np.ndarray) -> np.ndarray:
-        """The rows of the outputs' operator on [line basis weights | modal coordinates]
-        (n_basis + n_m, n_out), contiguous, for loads along the lines y = ys (memoised per ys).
+    def output_operator(self, ys: np.ndarray) -> np.ndarray:
+        """The outputs' operator on [line basis weights | modal coordinates] (n_out,
+        n_basis + n_m), C-contiguous, for loads along the lines y = ys (memoised per ys).
 
-        Row b is the outputs per unit weight b: the static line influence of
-        :meth:`lines` at one basis point (output units per N), then ``output_modes`` of one
-        mode (output units per unit modal coordinate). Outputs = rows^T @ [weights; modal].
+        Column b is the outputs per unit weight b: the static line influence of :meth:`lines`
+        at one basis point (output units per N), then ``output_modes`` of one mode (output
+        units per unit modal coordinate). Outputs = operator @ [weights; modal].
         """
-        key = tuple(np.round(np.asarray(ys, dtype=float), 9))
+        key = ("operator", *np.round(np.asarray(ys, dtype=float), 9))
         if key not in self._operators:
             values = self.lines(ys).values
-            self._operators[key] = np.ascontiguousarray(np.concatenate(
-                [values.reshape(values.shape[0], -1), self.output_modes], axis=1).T)
+            self._operators[key] = np.concatenate(
+                [values.reshape(values.shape[0], -1), self.output_modes], axis=1)
+        return self._operators[key]
+
+    def influence_rows(self, ys: np.ndarray) -> np.ndarray:
+        """The static line influence of :meth:`lines` as rows (n_basis, n_out), contiguous:
+        row b is the outputs per unit weight at basis point b (output units per N); memoised
+        per ys."""
+        key = ("rows", *np.round(np.asarray(ys, dtype=float), 9))
+        if key not in self._operators:
+            values = self.lines(ys).values
+            self._operators[key] = np.ascontiguousarray(values.reshape(values.shape[0], -1).T)
         return self._operators[key]
 
     def load_outputs(self, x: np.ndarray, y: np.ndarray) -> np.ndarray | None:
@@ -180,7 +192,7 @@ def build_system(
         n_probe=len(probes),
         k_lu=lu,
         output_modes=np.asarray(out @ kept.shapes),
-        low_rank_steps=not _first_release_form(bridge),
+        first_release=_first_release_form(bridge),
     )
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.blas import dgemm
 
 from campaign.physics.bridges.bridge import modal_damping_ratios
 from campaign.physics.compiled import kernels
@@ -110,63 +111,70 @@ def _corrected_outputs(system: BridgeSystem, wm: _WheelModes, x: np.ndarray, y: 
     q_static = np.einsum("twm,tw->tm", wm.phi, force * on) / system.modes.omega**2
     # static - beta d/dt static + (q - q_static + beta d/dt q_static) Phi^T: the time derivative
     # acts on the load weights (n_basis, n_s) and the modal coordinates (n_s, n_m), not on the
-    # outputs, and the rows of [influence values | output modes] times them form the outputs
-    # (:func:`_sparse_rows_product`).
+    # outputs.
     beta = system.beta
     weights = lines.weights(x, np.searchsorted(ys, y), force)
     weights -= beta * np.gradient(weights, dt, axis=1)
     modal = q - q_static + beta * np.gradient(q_static, dt, axis=0)
+    out = np.empty((system.output_modes.shape[0], weights.shape[1]))
+    if not system.first_release:
+        _loaded_rows_product(system.influence_rows(ys), weights, out)
+        _add_modal_outputs(system.output_modes, modal, out)
+        return out.T
     # after the last step a load weight touches (the free vibration) only the modes act
     loaded = np.flatnonzero(np.any(weights != 0.0, axis=0))
     n_loaded = int(loaded[-1]) + 1 if loaded.size else 0
-    out = np.empty((system.output_modes.shape[0], weights.shape[1]))
-    _sparse_rows_product(system.output_rows(ys),
-                         np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]),
-                         out[:, :n_loaded])
+    np.matmul(system.output_operator(ys),
+              np.concatenate([weights[:, :n_loaded], modal[:n_loaded].T]), out=out[:, :n_loaded])
     np.matmul(system.output_modes, modal[n_loaded:].T, out=out[:, n_loaded:])
     return out.T
 
 
 BLOCK_STEPS = 32
-"""Steps (columns) of a block of :func:`_sparse_rows_product`; the last block takes the
+"""Steps (columns) of a block of :func:`_loaded_rows_product`; the last block takes the
 remainder (up to twice as many)."""
 
-WHOLE_TILES = 32
-"""Outputs of :func:`_sparse_rows_product` formed by blocks: the largest multiple of this of
-them; the rest take one product over all rows."""
 
-
-def _sparse_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
+def _loaded_rows_product(rows: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
     """out = rows^T @ weights, by blocks of consecutive steps, each over its nonzero weights.
 
     A wheel touches the four basis points of one element per step, so in a block of a few
-    steps most rows of ``weights`` are zero: each block's product takes the rows with a nonzero
-    weight in the block, in their order, i.e. the terms of the dense product without its zero
-    terms. The blocks start at multiples of ``BLOCK_STEPS``, and the outputs past the last
-    multiple of ``WHOLE_TILES`` take one product over all rows and steps, so every output is
-    in a tile of the BLAS kernels of the same shape and place as in the dense product (a
-    kernel's edge tiles may sum in several parts). Where the dense product forms each output
-    in one sum over its rows (fewer rows than the BLAS's depth block, as on the study's deck),
-    the two give the same bits.
+    steps most rows of ``weights`` are zero: each block's product takes only the rows with a
+    nonzero weight in the block (gathered into one buffer), which is the dense product without
+    its zero terms.
 
     Parameters
     ----------
     rows : ndarray (n_k, n_out)
-        Outputs per unit weight, contiguous rows (:meth:`BridgeSystem.output_rows`).
+        Outputs per unit weight, contiguous rows (:meth:`BridgeSystem.influence_rows`).
     weights : ndarray (n_k, n_s)
-        Load basis weights and modal coordinates of every step.
+        Load basis weights of every step.
     out : ndarray (n_out, n_s)
         Written with the outputs of every step.
     """
-    n_s, n_out = weights.shape[1], rows.shape[1]
-    whole = n_out - n_out % WHOLE_TILES
+    n_s = weights.shape[1]
     edges = [*range(0, BLOCK_STEPS * max(n_s // BLOCK_STEPS, 1), BLOCK_STEPS), n_s]
-    picked = np.empty_like(rows)  # the rows of a block, gathered into one buffer
+    picked = np.empty_like(rows)
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         keep = np.flatnonzero(np.any(weights[:, a:b] != 0.0, axis=1))
         sub = np.take(rows, keep, axis=0, out=picked[: keep.size])
-        np.matmul(sub[:, :whole].T, weights[keep, a:b], out=out[:whole, a:b])
-    np.matmul(rows[:, whole:].T, weights, out=out[whole:])
+        np.matmul(sub.T, weights[keep, a:b], out=out[:, a:b])
+
+
+def _add_modal_outputs(output_modes: np.ndarray, modal: np.ndarray, out: np.ndarray) -> None:
+    """out += output_modes @ modal^T in one product (BLAS dgemm with beta = 1 on ``out``).
+
+    Parameters
+    ----------
+    output_modes : ndarray (n_out, n_m)
+        Outputs per unit modal coordinate.
+    modal : ndarray (n_s, n_m)
+        Modal coordinates of every step.
+    out : ndarray (n_out, n_s), C-contiguous
+        Added to in place.
+    """
+    # out^T (n_s, n_out) is Fortran-ordered: dgemm updates it in place
+    dgemm(1.0, modal, output_modes.T, beta=1.0, c=out.T, overwrite_c=True)
 
 
 def solve_modal(system: BridgeSystem, vehicle: Vehicle, kin: Kinematics,
@@ -217,7 +225,7 @@ def _integrate_coupled(system: BridgeSystem, vehicle: Vehicle, wm: _WheelModes, 
         # the same steps, each step's matrices formed as it is taken (none stored), or only
         # their diagonals and the wheels' terms (low rank)
         mc, om, zeta = _coupling(system, vehicle)
-        steps = (kernels.coupled_newmark_low_rank if system.low_rank_steps
+        steps = (kernels.coupled_newmark_low_rank if not system.first_release
                  else kernels.coupled_newmark)
         x, v, k_j, c_j = steps(
             mc, head.phi, head.dphi, vehicle.kt, vehicle.ct, vehicle.tyre_matrix(), om, zeta,
