@@ -72,6 +72,18 @@ def test_non_finite_histories_are_refused_by_the_compiled_sweeps():
             plane_envelopes(mx, my, mxy, plane_angles(step))
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_crossings_non_finite_histories_are_refused(bad):
+    # the envelopes take finiteness from the extremes (max and min show a NaN or an infinity)
+    # and only then let the sweeps skip their own check
+    model = engine.build_model(PlateParams(n_x=6, n_y=6), TruckParams(), SolverParams(dt=0.01))
+    outputs = np.ones((40, 3 * model.system.bridge.node_x.size + model.system.n_probe))
+    engine.envelopes_from_outputs(model, outputs)
+    outputs[7, 11] = bad
+    with pytest.raises(ValueError, match="finite"):
+        engine.envelopes_from_outputs(model, outputs)
+
+
 def test_compiled_wood_armer_envelopes_are_the_numpy_ones_exactly(monkeypatch):
     mx, my, mxy = _histories(seed=5)
     mx[:, :5] = -np.abs(mx[:, :5]) - 10.0  # hogging in x: the mx* < 0 branch
