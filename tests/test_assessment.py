@@ -33,7 +33,7 @@ from campaign.physics.bridges.permanent_loads import (
 from campaign.physics.bridges.plate import Rigidities
 from campaign.physics.moments.capacity import LayerSection, layer_moment, stress_block_moment
 from campaign.physics.params import BeamParams, PlateParams
-from campaign.stats.assessment_stream import AssessmentReduction
+from campaign.stats.assessment_stream import AssessmentReduction, MarginScratch, _smallest_margins
 
 STUDY = PlateParams()  # study Table 1: 9 m x 9 m x 0.45 m, 0.5 m mesh
 SURFACING, EDGE = 2.4, 5.0  # kN/m^2, kN/m
@@ -172,6 +172,28 @@ def test_the_kept_largest_values_are_the_sorted_samples_top(keep):
         kept = fold_largest(kept, values[start:start + 11], keep)
     np.testing.assert_array_equal(np.sort(kept, axis=0)[::-1],
                                   np.sort(values, axis=0)[::-1][:keep])
+
+
+def test_the_smallest_margins_in_reused_scratch_are_the_margins_formula():
+    """One crossing at a time in buffers kept between blocks: each crossing's smallest margin
+    and its place are those of rating.margins over all planes and nodes (+inf where no plane
+    is loaded), bit for bit; a pickled scratch travels without its buffers."""
+    import pickle
+
+    from campaign.analysis.rating import margins
+
+    rng = np.random.default_rng(5)
+    reserve = rng.uniform(50.0, 400.0, size=(6, 9))
+    total = rng.normal(0.0, 80.0, size=(7, 6, 9))
+    total[3] = -np.abs(total[3])  # a crossing that never loads this face
+    scratch = MarginScratch()
+    for sign in (1.0, -1.0):
+        low, arg = _smallest_margins(reserve, total, sign, scratch)
+        ref = margins(reserve, 0.0, sign * total).reshape(len(total), -1)
+        np.testing.assert_array_equal(arg, ref.argmin(axis=1))
+        np.testing.assert_array_equal(low, ref.min(axis=1))
+    assert np.isinf(_smallest_margins(reserve, total, 1.0, scratch)[0][3])
+    assert pickle.loads(pickle.dumps(scratch)).buffers is None
 
 
 def test_the_closed_form_survival_function_is_scipys():

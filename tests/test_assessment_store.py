@@ -302,3 +302,12 @@ def test_the_section_is_made_without_scipy(store, stats):
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True)
     assert out.stdout.split() == ["True", "False"]
+
+
+def test_the_node_rows_written_a_face_at_a_time_equal_the_rows_held_in_memory(store, stats):
+    # the statistics' workers write each face's rows to their spool as it is made; computed
+    # without writing, the rows are frames: both give the same table
+    held = compute_stats(store, write=False, n_boot=200)
+    pd.testing.assert_frame_equal(held.assessment, stats.assessment)
+    for name in ("assessment_governing", "assessment_figures", "assessment_crossings"):
+        pd.testing.assert_frame_equal(getattr(held, name), getattr(stats, name))

@@ -127,7 +127,8 @@ def upper_quantile_keep(n: int, q: float) -> int:
 
 INSERTION_KEEP = 16
 """Up to this many kept values, :func:`fold_largest` inserts row by row (2 ``keep`` elementwise
-passes a row, contiguous); beyond it, it partitions (whose cost does not grow with ``keep``)."""
+passes a row, contiguous, beside a copy of ``keep`` rows only); beyond it, it partitions the
+block with the kept rows (whose cost does not grow with ``keep``)."""
 
 
 def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int, sign: float = 1.0,
@@ -152,24 +153,28 @@ def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int, sign: flo
     Returns
     -------
     ndarray (min(K + J, keep), ...)
-        The largest values of each column: sorted in decreasing order along axis 0 once
-        ``keep`` rows have been seen with ``keep <= INSERTION_KEEP``, in no order otherwise
-        (the same values either way).
+        The largest values of each column, in no particular order along axis 0. Once
+        ``kept`` holds ``keep <= INSERTION_KEEP`` rows of ``dtype`` it is updated in place and
+        returned (a reduction's running values keep their place in memory).
     """
     dtype = np.dtype(dtype or (kept.dtype if kept is not None else rows.dtype))
-    if keep > INSERTION_KEEP or kept is None or len(kept) < keep:
-        block = rows.astype(dtype)
-        if sign < 0:
-            np.negative(block, out=block)
-        both = block if kept is None else np.concatenate([kept, block])
+    if keep > INSERTION_KEEP:
+        both = _signed(rows, dtype, sign) if kept is None else \
+            np.concatenate([kept, _signed(rows, dtype, sign)])
         if len(both) <= keep:
             return both
-        if keep > INSERTION_KEEP:  # a copy: a slice would keep the whole block alive
-            return np.partition(both, len(both) - keep, axis=0)[-keep:].copy()
-        return np.sort(both, axis=0)[::-1][:keep].copy()
-    out = kept.copy()
+        # a copy: a slice would keep the whole block alive
+        return np.partition(both, len(both) - keep, axis=0)[-keep:].copy()
+    have = 0 if kept is None else len(kept)
+    if have < keep:  # the first rows fill the kept ones; only they are copied at once
+        head = _signed(rows[: keep - have], dtype, sign)
+        kept = head if kept is None else np.concatenate([kept, head])
+        rows = rows[keep - have:]
+        if not len(rows):
+            return kept
+    out = kept if kept.dtype == dtype and kept.flags.writeable else kept.astype(dtype)
     carry, high = np.empty_like(out[0]), np.empty_like(out[0])
-    for row in rows:  # insertion into the decreasing columns: what falls out is carried down
+    for row in rows:  # each pass keeps the larger and carries the smaller: the least falls out
         carry[...] = row
         if sign < 0:
             np.negative(carry, out=carry)
@@ -178,6 +183,14 @@ def fold_largest(kept: np.ndarray | None, rows: np.ndarray, keep: int, sign: flo
             np.minimum(out[k], carry, out=carry)
             out[k] = high
     return out
+
+
+def _signed(rows: np.ndarray, dtype: np.dtype, sign: float) -> np.ndarray:
+    """``sign`` x ``rows`` as a new array of ``dtype``."""
+    block = rows.astype(dtype)
+    if sign < 0:
+        np.negative(block, out=block)
+    return block
 
 
 def beta_index(p: np.ndarray | float) -> np.ndarray:

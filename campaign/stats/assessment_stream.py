@@ -22,6 +22,7 @@ Plates are assessed on the stored planes (m_n); a beam on its moment (theta 0, t
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -32,10 +33,10 @@ from campaign.analysis.extreme_values import _interval, resamples
 from campaign.analysis.rating import (
     FACE_SIGN,
     FACES,
+    RF_ACTIONS,
     design_permanent,
     factor_set,
     fold_largest,
-    margins,
     plane_capacity,
     rating_factor,
     upper_quantile_keep,
@@ -47,6 +48,7 @@ from campaign.physics.moments.capacity import LayerSection, layer_problem, layer
 from campaign.physics.moments.planes import plane_moments
 from campaign.physics.params import BeamParams, PlateParams
 from campaign.stats.assessment_rows import exceedance_rows, figure_rows, governing_rows
+from campaign.stats.folder import SpoolWriter
 from campaign.stats.layer_process import layer_moments
 from campaign.stats.store_reader import done_records_of
 
@@ -177,6 +179,7 @@ class AssessmentReduction:
         self.n_statics = 0
         self.top: dict[str, np.ndarray] = {}
         self.crossings: list[pd.DataFrame] = []
+        self.scratch = MarginScratch()
 
     def start(self, static_id: str, static_env: Cube, static_planes: Cube | None) -> None:
         """The static the next blocks of crossings are compared with."""
@@ -204,7 +207,7 @@ class AssessmentReduction:
             if self.shared is not None:
                 # the stored moments are float32: kept as float32, exact and half the size
                 self._fold_top(face, values, sign, np.float32)
-            low, arg = _smallest_margins(s.reserve[face], values, sign)
+            low, arg = _smallest_margins(s.reserve[face], values, sign, self.scratch)
             better = low < best
             ti, ni = np.unravel_index(arg, values.shape[1:])
             best = np.where(better, low, best)
@@ -237,12 +240,14 @@ class AssessmentReduction:
         upper = kept[1] if len(kept) > 1 else kept[0]
         return kept[0] + frac * (upper - kept[0])
 
-    def tables(self, keys: dict[str, Any], factors: pd.DataFrame, n_boot: int,
-               seed: int) -> dict[str, pd.DataFrame | None]:
+    def tables(self, keys: dict[str, Any], factors: pd.DataFrame, n_boot: int, seed: int,
+               spool: Path | None = None) -> dict[str, pd.DataFrame | Path | None]:
         """The scenario's ``assessment`` rows (one static shared) and crossing rows; the
-        per-row moments and rating factors in float32, as the stored planes."""
+        per-row moments and rating factors in float32, as the stored planes. With ``spool``
+        (a directory) the ``assessment`` rows are written there one face at a time and the
+        file is given instead of a frame: the rows of both faces are never held at once."""
         cross = pd.concat(self.crossings, ignore_index=True) if self.crossings else None
-        out: dict[str, pd.DataFrame | None] = {
+        out: dict[str, pd.DataFrame | Path | None] = {
             "assessment_crossings": None if cross is None else pd.DataFrame(
                 {**_key_columns(keys, len(cross)), **{c: cross[c] for c in cross.columns}}),
             "assessment_exceedance": None if cross is None else exceedance_rows(
@@ -251,41 +256,55 @@ class AssessmentReduction:
         if s is None or not self.top:
             return {**out, "assessment": None, "assessment_governing": None,
                     "assessment_figures": None}
-        f = factor_set(self.block.factors)
         kind = "plane" if s.planes else "beam"
+        fdaf = {face: self._fdaf(factors, FAMILY[kind][face], n_boot, seed) for face in FACES}
+        faces = (self._face_frame(keys, face, fdaf[face]) for face in FACES)
+        kept: dict[str, list[np.ndarray]] = {}  # what the small tables read, of both faces
+        frames = []
+        with SpoolWriter(spool, "assessment") as writer:
+            for frame in faces:
+                for name in SMALL_COLUMNS:
+                    kept.setdefault(name, []).append(frame[name].to_numpy())
+                if writer.path is None:
+                    frames.append(frame)
+                else:
+                    writer.write(frame)
+                del frame
+        rows = {k: np.concatenate(v) for k, v in kept.items()}
+        gov = governing_rows(keys, rows)
+        table = writer.path if writer.path is not None else pd.concat(frames, ignore_index=True)
+        return {**out, "assessment": table, "assessment_governing": gov,
+                "assessment_figures": figure_rows(keys, rows, gov, s.x.size)}
+
+    def _face_frame(self, keys: dict[str, Any], face: str, fdaf: tuple[float, float]
+                    ) -> pd.DataFrame:
+        """The ``assessment`` rows of one face (theta-major over the nodes)."""
+        s, f = self.shared, factor_set(self.block.factors)
         n_t, n_n = s.theta.size, s.x.size
-        parts: dict[str, list[np.ndarray]] = {}
-        for face in FACES:
-            fdaf = self._fdaf(factors, FAMILY[kind][face], n_boot, seed)
-            m = s.moments(face)
-            dead, surf, static = m["dead"], m["surf"], m["static"]
-            design = design_permanent(dead, surf, f)
-            char = self.characteristic(face)
-            cap = np.broadcast_to(m["cap"], static.shape)
-            rows = {"x": np.tile(s.x, n_t), "y": np.tile(s.y, n_t),
-                    "theta": np.repeat(s.theta, n_n).astype(np.int16),
-                    "face": np.full(n_t * n_n, face, dtype=object),
-                    "m_dead": dead, "m_surfacing": surf, "m_permanent": m["perm"],
-                    "m_permanent_design": design, "m_traffic_static": static,
-                    "gamma_traffic": np.full(n_t * n_n, f.traffic),
-                    "allowance_code": np.full(n_t * n_n, self.block.code_factor),
-                    "allowance_campaign": np.full(n_t * n_n, fdaf[0]),
-                    "allowance_campaign_high": np.full(n_t * n_n, fdaf[1]),
-                    "m_total_char": char, "capacity": cap}
-            for name, action in (("rf_code", static * self.block.code_factor),
-                                 ("rf_campaign", static * fdaf[0]),
-                                 ("rf_campaign_low", static * fdaf[1]), ("rf_total", char)):
-                rows[name] = rating_factor(cap, design, f.traffic * action)
-            for name, v in rows.items():
-                v = np.asarray(v).ravel()
-                parts.setdefault(name, []).append(
-                    v.astype(np.float32) if name in FLOAT32 else v)
-        n = 2 * n_t * n_n
-        columns = {**_key_columns(keys, n), **{k: np.concatenate(v) for k, v in parts.items()}}
-        columns["face"] = pd.array(columns["face"], dtype="str")
-        return {**out, "assessment": pd.DataFrame(columns, copy=False),
-                "assessment_governing": (gov := governing_rows(keys, columns)),
-                "assessment_figures": figure_rows(keys, columns, gov, n_n)}
+        n = n_t * n_n
+        m = s.moments(face)
+        dead, surf, static = m["dead"], m["surf"], m["static"]
+        design = design_permanent(dead, surf, f)
+        char = self.characteristic(face)
+        cap = np.broadcast_to(m["cap"], static.shape)
+        rows = {"x": np.tile(s.x, n_t), "y": np.tile(s.y, n_t),
+                "theta": np.repeat(s.theta, n_n).astype(np.int16),
+                "face": pd.array(np.full(n, face, dtype=object), dtype="str"),
+                "m_dead": dead, "m_surfacing": surf, "m_permanent": m["perm"],
+                "m_permanent_design": design, "m_traffic_static": static,
+                "gamma_traffic": np.full(n, f.traffic),
+                "allowance_code": np.full(n, self.block.code_factor),
+                "allowance_campaign": np.full(n, fdaf[0]),
+                "allowance_campaign_high": np.full(n, fdaf[1]),
+                "m_total_char": char, "capacity": cap}
+        for name, action in (("rf_code", static * self.block.code_factor),
+                             ("rf_campaign", static * fdaf[0]),
+                             ("rf_campaign_low", static * fdaf[1]), ("rf_total", char)):
+            rows[name] = rating_factor(cap, design, f.traffic * action)
+        columns = {k: v if k == "face" else np.asarray(v).ravel().astype(
+            np.float32 if k in FLOAT32 else np.asarray(v).dtype, copy=False)
+            for k, v in rows.items()}
+        return pd.DataFrame({**_key_columns(keys, n), **columns}, copy=False)
 
     def _fdaf(self, factors: pd.DataFrame, moment: str, n_boot: int,
               seed: int) -> tuple[float, float]:
@@ -304,14 +323,29 @@ class AssessmentReduction:
         return value, float(_interval(boot, 0.95)[1])
 
 
-MARGIN_CROSSINGS = 4
-"""Crossings whose margins are formed at once (a few (planes, nodes) arrays of scratch)."""
+class MarginScratch:
+    """The (planes, nodes) buffers :func:`_smallest_margins` forms one crossing's margins in,
+    allocated once per reduction: the blocks of crossings reuse them instead of allocating
+    scratch between the statistics' own arrays."""
+
+    def __init__(self) -> None:
+        self.buffers: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+
+    def __getstate__(self) -> dict:
+        return {"buffers": None}  # a spooled part's reduction travels without its scratch
+
+    def get(self, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The traffic moment and margin (float64) and the mask of loaded planes (bool)."""
+        if self.buffers is None or self.buffers[0].shape != shape:
+            self.buffers = (np.empty(shape), np.empty(shape), np.empty(shape, dtype=bool))
+        return self.buffers
 
 
-def _smallest_margins(reserve: np.ndarray, total: np.ndarray, sign: float
-                      ) -> tuple[np.ndarray, np.ndarray]:
+def _smallest_margins(reserve: np.ndarray, total: np.ndarray, sign: float,
+                      scratch: MarginScratch) -> tuple[np.ndarray, np.ndarray]:
     """Each crossing's smallest margin (m_n* - m_G) / m_Q over planes and nodes and its flat
-    index (:func:`~campaign.analysis.rating.margins`), a few crossings at a time.
+    index (the values of :func:`~campaign.analysis.rating.margins`), one crossing at a time in
+    ``scratch``.
 
     Parameters
     ----------
@@ -321,16 +355,24 @@ def _smallest_margins(reserve: np.ndarray, total: np.ndarray, sign: float
         The crossings' total moments, signed (sagging positive).
     sign : float
         The face's sense (+1 sagging, -1 hogging): m_Q = sign x total.
+    scratch : MarginScratch
     """
+    traffic, margin, loaded = scratch.get(reserve.shape)
     low = np.empty(len(total))
     arg = np.empty(len(total), dtype=np.int64)
-    for start in range(0, len(total), MARGIN_CROSSINGS):
-        part = slice(start, start + MARGIN_CROSSINGS)
-        m = margins(reserve, 0.0, sign * total[part]).reshape(len(total[part]), -1)
-        arg[part] = m.argmin(axis=1)
-        low[part] = m[np.arange(len(m)), arg[part]]
+    for j, crossing in enumerate(total):
+        np.multiply(crossing, sign, out=traffic)
+        np.greater(traffic, 0.0, out=loaded)
+        margin.fill(np.inf)  # m_Q <= 0 never governs
+        np.divide(reserve, traffic, out=margin, where=loaded)
+        arg[j] = margin.argmin()
+        low[j] = margin.flat[arg[j]]
     return low, arg
 
+
+SMALL_COLUMNS = ("x", "y", "theta", "face", "allowance_campaign", "rf_campaign_low",
+                 *RF_ACTIONS)
+"""The ``assessment`` columns the governing and figure rows read (:mod:`.assessment_rows`)."""
 
 FLOAT32 = ("m_dead", "m_surfacing", "m_permanent", "m_permanent_design", "m_traffic_static",
            "m_total_char", "capacity", "rf_code", "rf_campaign", "rf_campaign_low", "rf_total")

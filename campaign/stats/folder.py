@@ -140,6 +140,35 @@ def spool_tables(tables: dict[str, Part], directory: str | os.PathLike[str]
     return out
 
 
+class SpoolWriter:
+    """Frames of one table written, in turn, to a new Parquet file of a sink's spool
+    directory (row groups of at most ``PART_ROWS``); with no directory, nothing is written and
+    :attr:`path` stays None. A context manager: the file is complete once it exits, and
+    removed if the block raised."""
+
+    def __init__(self, directory: str | os.PathLike[str] | None, table: str):
+        self.path = None if directory is None else \
+            Path(directory) / f"{uuid.uuid4().hex}.{table}.parquet"
+        self._writer: pq.ParquetWriter | None = None
+
+    def write(self, frame: pd.DataFrame) -> None:
+        """Append a frame's rows (the first frame gives the file's schema)."""
+        if self._writer is None:
+            schema = frame_schema(frame)
+            self._writer = pq.ParquetWriter(self.path, schema, **writer_options(schema))
+        _write(self._writer, arrow_slices(frame, self._writer.schema))
+
+    def __enter__(self) -> SpoolWriter:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if self._writer is not None:
+            self._writer.close()
+        if kind is not None and self.path is not None:
+            self.path.unlink(missing_ok=True)
+
+
 def spool_object(obj: Any, directory: str | os.PathLike[str]) -> Path:
     """Pickle a worker's partial result (a part of a scenario's reductions) into a sink's
     spool directory, for another task to take (:func:`take_spooled`); its file."""

@@ -341,7 +341,7 @@ def reduced_tables(root: str, sj: ScenarioJobs, red: _Reductions, spool: str | N
 def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube, factors_file: Path | None
             ) -> dict[str, pd.DataFrame | Path]:
     """The tables of a scenario from its reductions (``factors`` written to ``factors_file``
-    when given)."""
+    when given, and the assessment rows beside it)."""
     p, keys = red.params, sj.keys()
     factors, summary, over = factor_tables(red.factor_pieces(), p.n_boot, p.seed, factors_file)
     scen = scenario_columns(over.columns)
@@ -349,7 +349,8 @@ def _finish(st: Store, sj: ScenarioJobs, red: _Reductions, s_env: Cube, factors_
            "node_summary": _node_summary(keys, s_env, red.daf, p),
            "extremes": extreme_value_table(over, scen, p.n_boot, p.seed)}
     if red.assessment is not None:
-        out.update(red.assessment.tables(keys, over, p.n_boot, p.seed))
+        spool = None if factors_file is None else factors_file.parent
+        out.update(red.assessment.tables(keys, over, p.n_boot, p.seed, spool))
     planes = None
     if red.grid is not None:
         q = p.design_quantile
