@@ -8,7 +8,10 @@ config into its store, :func:`open_store` reads a store.
 
 import logging
 
+from campaign.allocator import set_allocator_defaults
 from campaign.version import __version__
+
+set_allocator_defaults()  # before anything imports pyarrow
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 

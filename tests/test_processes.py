@@ -66,3 +66,25 @@ def test_the_report_process_imports_no_scipy():
     # The report's own process reads the fitted tables; only the workers fit and draw
     # (scipy.stats is about 1 s of imports on this machine's cores).
     assert _imported("campaign.report.html, campaign.stats.stats_tables", ("scipy",)) == []
+
+
+def test_importing_campaign_sets_arrows_allocator_options_and_keeps_the_users():
+    # mimalloc reads its options when pyarrow loads: campaign sets them first (and the worker
+    # processes inherit them); a value already in the environment is kept
+    import os
+    import subprocess
+    import sys
+
+    from campaign.allocator import MIMALLOC_ENV
+
+    probe = ("import campaign, os, sys; import pyarrow; "
+             "print(os.environ['MIMALLOC_PURGE_DELAY'], os.environ['MIMALLOC_ARENA_EAGER_COMMIT'])")
+    env = {k: v for k, v in os.environ.items() if k not in MIMALLOC_ENV}
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out == [MIMALLOC_ENV["MIMALLOC_PURGE_DELAY"],
+                   MIMALLOC_ENV["MIMALLOC_ARENA_EAGER_COMMIT"]]
+    env["MIMALLOC_PURGE_DELAY"] = "25"
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    assert out[0] == "25"

@@ -57,9 +57,12 @@ from campaign.stats.lean_cubes import without_daf_max
 from campaign.stats.scenario_jobs import ScenarioJobs
 from campaign.stats.store_reader import LEAN, Store, read_cube, value_columns
 
-CHUNK_VALUES = 1 << 20
-"""Values of one column held per block of crossings (1 Mi: 8 MB in float64; a larger
-block saves little time and costs about 0.1 GB per worker)."""
+CHUNK_VALUES = 1 << 19
+"""Values of one column held per block of crossings (512 Ki: 4 MB in float64, 8 crossings of
+the study's planes). Twice as many save about 2 % of the statistics' time and cost about 40 MB
+per worker."""
+
+
 @dataclass(frozen=True)
 class StatsParams:
     """Parameters of the statistics (see :func:`campaign.stats.stats_tables.compute_stats`)."""
