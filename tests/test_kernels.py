@@ -298,4 +298,3 @@ def test_compiled_linear_recurrence_equals_the_scan_and_the_plain_loop():
     scale = np.abs(loop).max()
     np.testing.assert_allclose(fast, np.array(loop), rtol=0.0, atol=1e-12 * scale)
     np.testing.assert_allclose(fast, linear_scan(t, x0, g), rtol=0.0, atol=1e-12 * scale)
-
