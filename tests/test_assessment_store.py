@@ -311,3 +311,23 @@ def test_the_node_rows_written_a_face_at_a_time_equal_the_rows_held_in_memory(st
     pd.testing.assert_frame_equal(held.assessment, stats.assessment)
     for name in ("assessment_governing", "assessment_figures", "assessment_crossings"):
         pd.testing.assert_frame_equal(getattr(held, name), getattr(stats, name))
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_a_lean_store_gives_the_characteristic_total_only_where_every_crossing_kept_it(
+        tmp_path):
+    # a lean store keeps a crossing's moment on a plane only at the deck's largest: elsewhere
+    # the quantile over the crossings is unknown (NaN, no warning), and so is rf_total
+    cfg = _config()
+    cfg["storage"] = {"planes": "lean"}
+    root = tmp_path / "lean"
+    assert api.launch(cfg, jobs=1, store=root, progress=False).ok
+    a = compute_stats(root, write=False, n_boot=50).assessment
+    known = np.isfinite(a["m_total_char"].to_numpy(float))
+    assert 0 < known.sum() < len(a)
+    assert np.isnan(a["rf_total"].to_numpy(float)[~known]).all()
+    # where known, the value is a quantile of stored totals: at a node holding the deck's
+    # largest sagging moment on its plane, at least the static moment
+    bottom = a[(a["face"] == "bottom") & known]
+    assert len(bottom) > 0
+    assert (bottom["m_total_char"] >= 0.9 * bottom["m_traffic_static"]).all()

@@ -178,6 +178,7 @@ class AssessmentReduction:
         self.shared: _Static | None = None
         self.n_statics = 0
         self.top: dict[str, np.ndarray] = {}
+        self.unknown: dict[str, np.ndarray] = {}  # (T, N): some crossing's value not stored
         self.crossings: list[pd.DataFrame] = []
         self.scratch = MarginScratch()
 
@@ -190,7 +191,7 @@ class AssessmentReduction:
         self.n_statics += 1
         self.shared = self.current if self.n_statics == 1 else None
         if self.shared is None:  # crossings of their own bridges: margins only
-            self.top = {}
+            self.top, self.unknown = {}, {}
 
     def add(self, sc: Scenario) -> None:
         """Reduce one block of crossings (of the static of the last :meth:`start`)."""
@@ -207,6 +208,7 @@ class AssessmentReduction:
             if self.shared is not None:
                 # the stored moments are float32: kept as float32, exact and half the size
                 self._fold_top(face, values, sign, np.float32)
+                self._note_unknown(face, ~np.isfinite(values).all(axis=0))
             low, arg = _smallest_margins(s.reserve[face], values, sign, self.scratch)
             better = low < best
             ti, ni = np.unravel_index(arg, values.shape[1:])
@@ -225,20 +227,32 @@ class AssessmentReduction:
         (:func:`~campaign.analysis.rating.fold_largest`)."""
         self.top[face] = fold_largest(self.top.get(face), total, self.keep, sign, dtype)
 
+    def _note_unknown(self, face: str, unknown: np.ndarray) -> None:
+        """Mark the nodes and planes where a crossing's total moment is not stored (a lean
+        store keeps a crossing's value on a plane only at the deck's largest)."""
+        have = self.unknown.get(face)
+        self.unknown[face] = unknown if have is None else have | unknown
+
     def extend(self, later: AssessmentReduction) -> None:
         """Take the reductions of the crossings that follow (a scenario's next part)."""
         for face, top in later.top.items():
             self._fold_top(face, top)
+        for face, unknown in later.unknown.items():
+            self._note_unknown(face, unknown)
         self.crossings += later.crossings
         self.shared = self.shared if later.shared is None else self.shared or later.shared
 
     def characteristic(self, face: str) -> np.ndarray:
-        """The ``quantile`` (numpy's linear) of the total moments over the crossings (T, N)."""
+        """The ``quantile`` (numpy's linear) of the total moments over the crossings (T, N);
+        NaN where a crossing's value is not stored (the quantile is unknown there)."""
         kept = np.sort(self.top[face], axis=0)
         h = (self.n_crossings - 1) * self.block.quantile
         frac = h - np.floor(h)
         upper = kept[1] if len(kept) > 1 else kept[0]
-        return kept[0] + frac * (upper - kept[0])
+        with np.errstate(invalid="ignore"):  # the unknown ones: inf - inf
+            value = kept[0] + frac * (upper - kept[0])
+        unknown = self.unknown.get(face)
+        return value if unknown is None else np.where(unknown, np.nan, value)
 
     def tables(self, keys: dict[str, Any], factors: pd.DataFrame, n_boot: int, seed: int,
                spool: Path | None = None) -> dict[str, pd.DataFrame | Path | None]:

@@ -45,6 +45,8 @@ NOT_IN_LEAN = (
     "the largest DAF over the deck of m_n and m_nt",
     "the DAF of m_n and m_nt at every node",
     "the design moments on every plane at every node, and their critical locations",
+    "the characteristic total moment and its rating factor on a plane at a node where some "
+    "crossing's largest moment on that plane is elsewhere on the deck",
 )
 """What a lean store cannot give, as the report words it."""
 
