@@ -120,7 +120,7 @@ def _html(st: Store, stats: StatsTables, figs: list, tables: dict, opts: dict) -
             summary, stats.critical, stats.design_critical, opts["correlations"],
             tables["extremes"])),
     ]
-    lead = (f"{stats.factors['job_id'].nunique()} crossings over "
+    lead = (f"{stats.factors['job_id'].nunique():,} crossings over "
             f"{len(summary.drop_duplicates(scenario_columns(summary)))} scenarios; code factor "
             f"{opts['code_factor']:g}; moments in kN m/m.")
     return page.page(f"Campaign '{meta.get('name')}'", lead, parts)
