@@ -113,10 +113,21 @@ def rating_factor(capacity: np.ndarray, permanent_design: np.ndarray,
                         np.nan)
 
 
-def margins(capacity: np.ndarray, permanent: np.ndarray, traffic: np.ndarray) -> np.ndarray:
-    """Unfactored margins (m_n* - m_G) / m_Q; +inf where m_Q <= 0 (never governs)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(traffic > 0, (capacity - permanent) / traffic, np.inf)
+def margins(capacity: np.ndarray, permanent: np.ndarray | float, traffic: np.ndarray,
+            out: np.ndarray | None = None) -> np.ndarray:
+    """Unfactored margins (m_n* - m_G) / m_Q; +inf where m_Q <= 0 (never governs).
+
+    ``out`` (float64, of the broadcast shape): written and returned, so that a caller that
+    forms many margins reuses one buffer.
+    """
+    if out is None:
+        out = np.empty(np.broadcast_shapes(np.shape(capacity), np.shape(permanent),
+                                           np.shape(traffic)))
+    loaded = traffic > 0
+    np.subtract(capacity, permanent, out=out)
+    np.divide(out, traffic, out=out, where=loaded)
+    out[~loaded] = np.inf
+    return out
 
 
 def upper_quantile_keep(n: int, q: float) -> int:

@@ -37,6 +37,7 @@ from campaign.analysis.rating import (
     design_permanent,
     factor_set,
     fold_largest,
+    margins,
     plane_capacity,
     rating_factor,
     upper_quantile_keep,
@@ -50,7 +51,7 @@ from campaign.physics.params import BeamParams, PlateParams
 from campaign.stats.assessment_rows import exceedance_rows, figure_rows, governing_rows
 from campaign.stats.folder import SpoolWriter
 from campaign.stats.layer_process import layer_moments
-from campaign.stats.store_reader import done_records_of
+from campaign.stats.store_reader import LEAN, done_records_of
 
 TABLES = ("assessment", "assessment_crossings", "assessment_governing",
           "assessment_exceedance", "assessment_figures")
@@ -168,10 +169,14 @@ class AssessmentReduction:
         The bridge of each static, by job id.
     n_crossings : int
         Crossings of the whole scenario (a part of it reduces fewer).
+    lean : bool
+        The store keeps lean planes: the nodes and planes where a crossing's value is not
+        stored are tracked, and their characteristic total is NaN.
     """
 
-    def __init__(self, block: AssessmentConfig, bridges: dict[str, Any], n_crossings: int):
-        self.block, self.bridges = block, bridges
+    def __init__(self, block: AssessmentConfig, bridges: dict[str, Any], n_crossings: int,
+                 lean: bool = False):
+        self.block, self.bridges, self.lean = block, bridges, lean
         self.keep = upper_quantile_keep(n_crossings, block.quantile)
         self.n_crossings = n_crossings
         self.current: _Static | None = None
@@ -208,7 +213,8 @@ class AssessmentReduction:
             if self.shared is not None:
                 # the stored moments are float32: kept as float32, exact and half the size
                 self._fold_top(face, values, sign, np.float32)
-                self._note_unknown(face, ~np.isfinite(values).all(axis=0))
+                if self.lean:  # a full store stores every value
+                    self._note_unknown(face, ~np.isfinite(values).all(axis=0))
             low, arg = _smallest_margins(s.reserve[face], values, sign, self.scratch)
             better = low < best
             ti, ni = np.unravel_index(arg, values.shape[1:])
@@ -315,9 +321,8 @@ class AssessmentReduction:
                              ("rf_campaign", static * fdaf[0]),
                              ("rf_campaign_low", static * fdaf[1]), ("rf_total", char)):
             rows[name] = rating_factor(cap, design, f.traffic * action)
-        columns = {k: v if k == "face" else np.asarray(v).ravel().astype(
-            np.float32 if k in FLOAT32 else np.asarray(v).dtype, copy=False)
-            for k, v in rows.items()}
+        columns = {k: np.asarray(v).ravel().astype(np.float32) if k in FLOAT32 else
+                   v if k == "face" else np.asarray(v).ravel() for k, v in rows.items()}
         return pd.DataFrame({**_key_columns(keys, n), **columns}, copy=False)
 
     def _fdaf(self, factors: pd.DataFrame, moment: str, n_boot: int,
@@ -343,23 +348,22 @@ class MarginScratch:
     scratch between the statistics' own arrays."""
 
     def __init__(self) -> None:
-        self.buffers: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self.buffers: tuple[np.ndarray, np.ndarray] | None = None
 
     def __getstate__(self) -> dict:
         return {"buffers": None}  # a spooled part's reduction travels without its scratch
 
-    def get(self, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The traffic moment and margin (float64) and the mask of loaded planes (bool)."""
+    def get(self, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The traffic moment and the margin buffers (float64)."""
         if self.buffers is None or self.buffers[0].shape != shape:
-            self.buffers = (np.empty(shape), np.empty(shape), np.empty(shape, dtype=bool))
+            self.buffers = (np.empty(shape), np.empty(shape))
         return self.buffers
 
 
 def _smallest_margins(reserve: np.ndarray, total: np.ndarray, sign: float,
                       scratch: MarginScratch) -> tuple[np.ndarray, np.ndarray]:
     """Each crossing's smallest margin (m_n* - m_G) / m_Q over planes and nodes and its flat
-    index (the values of :func:`~campaign.analysis.rating.margins`), one crossing at a time in
-    ``scratch``.
+    index (:func:`~campaign.analysis.rating.margins`), one crossing at a time in ``scratch``.
 
     Parameters
     ----------
@@ -371,14 +375,11 @@ def _smallest_margins(reserve: np.ndarray, total: np.ndarray, sign: float,
         The face's sense (+1 sagging, -1 hogging): m_Q = sign x total.
     scratch : MarginScratch
     """
-    traffic, margin, loaded = scratch.get(reserve.shape)
+    traffic, margin = scratch.get(reserve.shape)
     low = np.empty(len(total))
     arg = np.empty(len(total), dtype=np.int64)
     for j, crossing in enumerate(total):
-        np.multiply(crossing, sign, out=traffic)
-        np.greater(traffic, 0.0, out=loaded)
-        margin.fill(np.inf)  # m_Q <= 0 never governs
-        np.divide(reserve, traffic, out=margin, where=loaded)
+        margins(reserve, 0.0, np.multiply(crossing, sign, out=traffic), out=margin)
         arg[j] = margin.argmin()
         low[j] = margin.flat[arg[j]]
     return low, arg
@@ -411,4 +412,4 @@ def reduction_for(st: Any, static_ids: list[str], n_crossings: int,
     bridges = {i: bridge_of(r) for i, r in done_records_of(st, static_ids).items()}
     _LAYERS.update(layers)
     prepare_capacities(list(bridges.values()), block)
-    return AssessmentReduction(block, bridges, n_crossings)
+    return AssessmentReduction(block, bridges, n_crossings, st.planes_mode() == LEAN)
